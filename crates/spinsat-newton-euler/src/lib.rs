@@ -1,1 +1,212 @@
-//! placeholder
+//! # spinsat-newton-euler
+//!
+//! The analytic Newton–Euler models of a spinning satellite deploying inflatable
+//! protective structures (Shang et al., Aerospace 10 (2023) 971; the equations this crate
+//! implements are written out in `docs/physics.md`):
+//!
+//! * **model U**, spring-hinge unfolding — each IPS a rigid pack on a one-DOF hinge with a
+//!   torsional spring–damper (paper §3.1);
+//! * **model E**, spring expansion — each IPS a free rigid body on a 6-DOF spring–damper
+//!   with a tension-only stop (paper §3.2);
+//!
+//! each in two formulations: [`Model::Coupled`], the exact Newton–Euler equations
+//! (momentum and angular momentum conserved to integrator accuracy), and
+//! [`Model::Paper`], the equations as published (eqs. 9 and 12), kept so the harness can
+//! show what their omissions cost; and [`Model::FreeFlight`], every IPS locked for the
+//! whole run, the baseline of the deviations.
+//!
+//! Integration is fixed-step RK4 or adaptive Dormand–Prince 5(4) ([`ode`]), with releases
+//! as hard stops and the stop's tightening/slackening located as events.
+//!
+//! # Example
+//! ```
+//! use spinsat_newton_euler::{simulate, Model, Settings};
+//! let scenario = spinsat_scenario::Scenario::paper();
+//! let mut case = scenario.case("unfold-te0.01").unwrap().clone();
+//! case.end_s = 0.05;
+//! let traj = simulate(&scenario, &case, Model::Coupled, &Settings::default()).unwrap();
+//! assert_eq!(traj.samples.len(), 51);
+//! ```
+#![warn(missing_docs)]
+
+mod expand;
+pub mod kin;
+pub mod ode;
+mod record;
+mod unfold;
+
+use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
+
+pub use ode::{Method, Stats};
+
+/// Which analytic model to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Model {
+    /// The exact Newton–Euler model.
+    Coupled,
+    /// The equations as published (paper eq. 9 for U, eq. 12 for E).
+    Paper,
+    /// Every IPS locked for the whole run: one rigid composite.
+    FreeFlight,
+}
+
+impl Model {
+    /// Name used on the command line and in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Model::Coupled => "coupled",
+            Model::Paper => "paper",
+            Model::FreeFlight => "free-flight",
+        }
+    }
+}
+
+/// Integration settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// The integration method and its step or tolerances.
+    pub method: Method,
+}
+
+impl Default for Settings {
+    /// Adaptive Dormand–Prince 5(4) at rtol = 1e-12, atol = 1e-13 (max step 5 ms): the
+    /// final state reaches ~1e-10 relative accuracy on the paper's cases.
+    fn default() -> Settings {
+        Settings {
+            method: Method::Dopri5 {
+                rtol: 1e-12,
+                atol: 1e-13,
+                max_step_s: 5e-3,
+            },
+        }
+    }
+}
+
+impl Settings {
+    /// Fixed-step RK4.
+    pub fn rk4(step_s: f64) -> Settings {
+        Settings {
+            method: Method::Rk4 { step_s },
+        }
+    }
+
+    /// Adaptive Dormand–Prince 5(4) with the given tolerances.
+    pub fn adaptive(rtol: f64, atol: f64) -> Settings {
+        Settings {
+            method: Method::Dopri5 {
+                rtol,
+                atol,
+                max_step_s: 5e-3,
+            },
+        }
+    }
+}
+
+/// A simulation that could not run or did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A state component became NaN or infinite.
+    #[error("t = {t_s} s: the state of {body} is not finite ({what})")]
+    NonFinite {
+        /// Time of the accepted step, s.
+        t_s: f64,
+        /// `sat` or `ips<k>`.
+        body: String,
+        /// Which quantity.
+        what: String,
+    },
+    /// A state grew beyond any physical value.
+    #[error("t = {t_s} s: {body} diverged: {what}")]
+    Diverged {
+        /// Time of the accepted step, s.
+        t_s: f64,
+        /// `sat` or `ips<k>`.
+        body: String,
+        /// Which quantity and its value.
+        what: String,
+    },
+    /// The adaptive step fell below round-off.
+    #[error("t = {t_s} s: the step size fell to {h_s:e} s (the tolerance cannot be met)")]
+    StepTooSmall {
+        /// Time, s.
+        t_s: f64,
+        /// Step, s.
+        h_s: f64,
+    },
+    /// The mass matrix lost positive definiteness.
+    #[error("t = {t_s} s: the mass matrix is not positive definite")]
+    Singular {
+        /// Time, s.
+        t_s: f64,
+    },
+    /// A setting is out of range.
+    #[error("settings: {field} = {value} is invalid: {why}")]
+    BadSettings {
+        /// Field name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is required.
+        why: &'static str,
+    },
+    /// The trajectory could not be assembled.
+    #[error(transparent)]
+    Trajectory(#[from] spinsat_scenario::TrajectoryError),
+}
+
+/// Simulate `case` of `scenario` with `model`; the trajectory holds the case's output grid
+/// (plus the extra rows after events).
+pub fn simulate(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+) -> Result<Trajectory, SimError> {
+    simulate_with_stats(scenario, case, model, settings).map(|(t, _)| t)
+}
+
+/// As [`simulate`], also returning the integrator's work counters.
+pub fn simulate_with_stats(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+) -> Result<(Trajectory, Stats), SimError> {
+    check_settings(settings)?;
+    let releases: Vec<f64> = match model {
+        Model::FreeFlight => Vec::new(),
+        _ => case.release_times_s(scenario.ips.count),
+    };
+    let paper = model == Model::Paper;
+    match case.model {
+        ModelKind::Unfold => unfold::run(scenario, case, paper, &releases, settings),
+        ModelKind::Expand => expand::run(scenario, case, paper, &releases, settings),
+    }
+}
+
+fn check_settings(settings: &Settings) -> Result<(), SimError> {
+    let bad = |field, value: f64, why| SimError::BadSettings { field, value, why };
+    match settings.method {
+        Method::Rk4 { step_s } => {
+            if !(step_s > 0.0 && step_s.is_finite()) {
+                return Err(bad("step_s", step_s, "must be a positive finite step"));
+            }
+        }
+        Method::Dopri5 {
+            rtol,
+            atol,
+            max_step_s,
+        } => {
+            if !(rtol > 0.0 && rtol < 1.0) {
+                return Err(bad("rtol", rtol, "must lie in (0, 1)"));
+            }
+            if !(atol > 0.0 && atol.is_finite()) {
+                return Err(bad("atol", atol, "must be positive"));
+            }
+            if !(max_step_s > 0.0 && max_step_s.is_finite()) {
+                return Err(bad("max_step_s", max_step_s, "must be positive"));
+            }
+        }
+    }
+    Ok(())
+}

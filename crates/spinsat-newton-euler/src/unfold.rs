@@ -1,0 +1,427 @@
+//! Model U, spring-hinge unfolding (paper §3.1; docs/physics.md §3).
+//!
+//! State y = [r0 (N, 3) | q0 (4) | v0 (N, 3) | ω0 (B0, 3) | α_1..α_n | α̇_1..α̇_n]. The packs'
+//! states follow from the hinge constraint (paper eq. 5). A locked hinge has α = α0,
+//! α̇ = 0 and no degree of freedom.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use spinsat_scenario::{BodyState, Case, HingeState, Sample, Scenario, Trajectory, body_name};
+
+use crate::kin::{self, cholesky_solve, quat_rate, set_quat, set_v3, v3};
+use crate::ode::{self, HybridSystem, Stats};
+use crate::record::{Recorder, Sampler};
+use crate::{Settings, SimError};
+
+const R0: usize = 0;
+const Q0: usize = 3;
+const V0: usize = 7;
+const W0: usize = 10;
+const HINGES: usize = 13;
+
+/// Accelerations and connection loads at one instant, all in B0.
+#[derive(Default, Clone)]
+struct Accel {
+    /// R0ᵀ v̇0.
+    a0: Vector3<f64>,
+    /// ω̇0.
+    w0_dot: Vector3<f64>,
+    /// α̈_k.
+    alpha_ddot: Vec<f64>,
+    /// Disturbance force F_d and torque M_d on the satellite.
+    fd: Vector3<f64>,
+    md: Vector3<f64>,
+}
+
+/// Per-pack geometry at the current hinge angle, in B0.
+struct PackGeom {
+    /// δR_k = Rx(α_k).
+    drot: Rotation3<f64>,
+    /// CoM ρ_k = P_k + s_k.
+    rho: Vector3<f64>,
+    /// x̂ × s_k: the CoM velocity per unit α̇.
+    xs: Vector3<f64>,
+    /// Central inertia δR_k J_k δR_kᵀ.
+    j: Matrix3<f64>,
+    /// Pack angular velocity Ω_k = ω0 + x̂ α̇_k.
+    omega: Vector3<f64>,
+    /// Velocity-product acceleration of the CoM: ω0×(ω0×ρ) + 2α̇ ω0×(x̂×s) + α̇² x̂×(x̂×s).
+    bias_lin: Vector3<f64>,
+    /// Velocity-product angular acceleration: −α̇ x̂ × ω0.
+    bias_ang: Vector3<f64>,
+}
+
+pub(crate) struct Unfold {
+    paper: bool,
+    n: usize,
+    m0: f64,
+    j0: Matrix3<f64>,
+    mk: f64,
+    /// Pack central inertia in Bk.
+    jk: Vec<Matrix3<f64>>,
+    /// Hinge points P_k in B0.
+    p: Vec<Vector3<f64>>,
+    /// Levers c_k in Bk.
+    c: Vec<Vector3<f64>>,
+    ih: f64,
+    k_spring: f64,
+    xi_damp: f64,
+    alpha0: f64,
+    released: Vec<bool>,
+    // Scratch, allocated once.
+    mass: Vec<f64>,
+    rhs: Vec<f64>,
+    geom: Vec<PackGeom>,
+    acc: Accel,
+}
+
+impl Unfold {
+    pub(crate) fn new(s: &Scenario, paper: bool) -> Unfold {
+        let n = s.ips.count;
+        Unfold {
+            paper,
+            n,
+            m0: s.satellite.mass_kg,
+            j0: s.satellite.inertia_kg_m2,
+            mk: s.ips.mass_kg,
+            jk: (0..n)
+                .map(|k| s.unfold_pack_mass_properties(k).inertia_kg_m2)
+                .collect(),
+            p: (0..n).map(|k| s.unfold_hinge_point_m(k)).collect(),
+            c: (0..n).map(|k| s.unfold_lever_m(k)).collect(),
+            ih: s.unfold_hinge_inertia_kg_m2(),
+            k_spring: s.unfold.stiffness_per_s2,
+            xi_damp: s.unfold.damping_per_s,
+            alpha0: s.unfold.stowed_angle_rad,
+            released: vec![false; n],
+            mass: vec![0.0; (6 + n) * (6 + n)],
+            rhs: vec![0.0; 6 + n],
+            geom: Vec::with_capacity(n),
+            acc: Accel {
+                alpha_ddot: vec![0.0; n],
+                ..Accel::default()
+            },
+        }
+    }
+
+    fn initial_state(&self, s: &Scenario) -> Vec<f64> {
+        let mut y = vec![0.0; self.dim()];
+        let sat = &s.satellite;
+        set_v3(&mut y, R0, &sat.position_m);
+        set_quat(&mut y, Q0, sat.attitude().as_ref());
+        set_v3(&mut y, V0, &sat.velocity_m_s);
+        set_v3(&mut y, W0, &sat.omega0_rad_s);
+        for k in 0..self.n {
+            y[HINGES + k] = self.alpha0;
+        }
+        y
+    }
+
+    fn geometry(&mut self, y: &[f64]) {
+        let w0 = v3(y, W0);
+        self.geom.clear();
+        for k in 0..self.n {
+            let alpha = y[HINGES + k];
+            let ad = y[HINGES + self.n + k];
+            let drot = Rotation3::from_axis_angle(&Vector3::x_axis(), alpha);
+            let s = drot * self.c[k];
+            let rho = self.p[k] + s;
+            let xs = Vector3::x().cross(&s);
+            let j = drot.matrix() * self.jk[k] * drot.matrix().transpose();
+            let omega = w0 + Vector3::x() * ad;
+            let bias_lin = w0.cross(&w0.cross(&rho))
+                + w0.cross(&xs) * (2.0 * ad)
+                + Vector3::x().cross(&xs) * (ad * ad);
+            let bias_ang = -Vector3::x().cross(&w0) * ad;
+            self.geom.push(PackGeom {
+                drot,
+                rho,
+                xs,
+                j,
+                omega,
+                bias_lin,
+                bias_ang,
+            });
+        }
+    }
+
+    /// Solve for the accelerations at y (geometry must be current) and recover the loads.
+    fn accelerations(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        let w0 = v3(y, W0);
+        let n = self.n;
+        if self.paper {
+            self.paper_accelerations(y, &w0);
+        } else {
+            // Kane / natural orthogonal complement: unknowns (A0, ω̇0, α̈ of released).
+            let dofs: Vec<usize> = (0..n).filter(|&k| self.released[k]).collect();
+            let nd = 6 + dofs.len();
+            let mm = &mut self.mass[..nd * nd];
+            mm.fill(0.0);
+            let rhs = &mut self.rhs[..nd];
+            rhs.fill(0.0);
+            let set = |mm: &mut [f64], r: usize, c: usize, v: f64| {
+                mm[r * nd + c] += v;
+            };
+            // Satellite.
+            for i in 0..3 {
+                set(mm, i, i, self.m0);
+                for j in 0..3 {
+                    set(mm, 3 + i, 3 + j, self.j0[(i, j)]);
+                }
+            }
+            let gyro0 = -w0.cross(&(self.j0 * w0));
+            for i in 0..3 {
+                rhs[3 + i] += gyro0[i];
+            }
+            for (k, g) in self.geom.iter().enumerate() {
+                let m = self.mk;
+                let rx = kin::skew(&g.rho);
+                // Linear partials: v: I, ω: −[ρ]×, α̇: x̂×s. Angular: ω: I, α̇: x̂ (in B0).
+                let mvw = -rx * m; // coefficient of ω̇0 in m a_k
+                let jw_ang = g.j; // J ω̇ term
+                let rxtrx = rx.transpose() * rx * m;
+                for i in 0..3 {
+                    set(mm, i, i, m);
+                    for j in 0..3 {
+                        set(mm, i, 3 + j, mvw[(i, j)]);
+                        set(mm, 3 + i, j, mvw[(j, i)]);
+                        set(mm, 3 + i, 3 + j, rxtrx[(i, j)] + jw_ang[(i, j)]);
+                    }
+                }
+                let f_lin = -g.bias_lin * m;
+                let tau_bias = -(g.j * g.bias_ang + g.omega.cross(&(g.j * g.omega)));
+                let f_ang = g.rho.cross(&f_lin) + tau_bias;
+                for i in 0..3 {
+                    rhs[i] += f_lin[i];
+                    rhs[3 + i] += f_ang[i];
+                }
+                if let Some(d) = dofs.iter().position(|&kk| kk == k) {
+                    let c = 6 + d;
+                    let lin = g.xs * m;
+                    let ang = g.rho.cross(&g.xs) * m + g.j * Vector3::x();
+                    for i in 0..3 {
+                        set(mm, i, c, lin[i]);
+                        set(mm, c, i, lin[i]);
+                        set(mm, 3 + i, c, ang[i]);
+                        set(mm, c, 3 + i, ang[i]);
+                    }
+                    set(mm, c, c, m * g.xs.norm_squared() + g.j[(0, 0)]);
+                    rhs[c] += g.xs.dot(&f_lin) + Vector3::x().dot(&tau_bias);
+                    rhs[c] += -self.ih
+                        * (self.k_spring * y[HINGES + k] + self.xi_damp * y[HINGES + n + k]);
+                }
+            }
+            if !cholesky_solve(mm, rhs, nd) {
+                return Err(SimError::Singular { t_s: t });
+            }
+            self.acc.a0 = Vector3::new(rhs[0], rhs[1], rhs[2]);
+            self.acc.w0_dot = Vector3::new(rhs[3], rhs[4], rhs[5]);
+            self.acc.alpha_ddot.fill(0.0);
+            for (d, &k) in dofs.iter().enumerate() {
+                self.acc.alpha_ddot[k] = rhs[6 + d];
+            }
+        }
+        // Connection loads, recovered from the pack side (docs/physics.md §3).
+        let mut fd = Vector3::zeros();
+        let mut md = Vector3::zeros();
+        for (k, g) in self.geom.iter().enumerate() {
+            let ad2 = self.acc.alpha_ddot[k];
+            let a_k = self.acc.a0 + self.acc.w0_dot.cross(&g.rho) + g.xs * ad2 + g.bias_lin;
+            let f_k = a_k * self.mk;
+            let wdot_k = self.acc.w0_dot + Vector3::x() * ad2 + g.bias_ang;
+            let tau_cm = g.j * wdot_k + g.omega.cross(&(g.j * g.omega));
+            fd -= f_k;
+            if self.paper {
+                // Paper eq. 2: Σ M_udk,0 = −Σ δR_k (J_k ω̇_k + ω_k × J_k ω_k), no moment arms.
+                md -= tau_cm;
+            } else {
+                md -= tau_cm + g.rho.cross(&f_k);
+            }
+        }
+        self.acc.fd = fd;
+        self.acc.md = md;
+        Ok(())
+    }
+
+    /// Paper eq. 9 as published (docs/physics.md §3, "paper").
+    fn paper_accelerations(&mut self, y: &[f64], w0: &Vector3<f64>) {
+        let n = self.n;
+        for k in 0..n {
+            self.acc.alpha_ddot[k] = if self.released[k] {
+                -self.k_spring * y[HINGES + k] - self.xi_damp * y[HINGES + n + k]
+            } else {
+                0.0
+            };
+        }
+        let mut jua = self.j0;
+        let mut rhs = -w0.cross(&(self.j0 * w0));
+        for (k, g) in self.geom.iter().enumerate() {
+            jua += g.j;
+            let wdot_rel = g.bias_ang + Vector3::x() * self.acc.alpha_ddot[k];
+            rhs -= g.j * wdot_rel + g.omega.cross(&(g.j * g.omega));
+        }
+        let w0_dot = jua.try_inverse().unwrap_or_else(Matrix3::zeros) * rhs;
+        // m_ua A0 = −Σ m_k (ω̇0 × ρ_k + α̈ x̂ × s_k + bias): linear momentum conserved.
+        let mua = self.m0 + self.mk * n as f64;
+        let mut sum = Vector3::zeros();
+        for (k, g) in self.geom.iter().enumerate() {
+            sum += (w0_dot.cross(&g.rho) + g.xs * self.acc.alpha_ddot[k] + g.bias_lin) * self.mk;
+        }
+        self.acc.a0 = -sum / mua;
+        self.acc.w0_dot = w0_dot;
+    }
+}
+
+impl HybridSystem for Unfold {
+    fn dim(&self) -> usize {
+        HINGES + 2 * self.n
+    }
+
+    fn deriv(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.geometry(y);
+        if self.accelerations(t, y).is_err() {
+            dy.fill(f64::NAN);
+            return;
+        }
+        let q0 = kin::unit(y, Q0);
+        let w0 = v3(y, W0);
+        set_v3(dy, R0, &v3(y, V0));
+        set_quat(dy, Q0, &quat_rate(&kin::quat(y, Q0), &w0));
+        set_v3(dy, V0, &(q0 * self.acc.a0));
+        set_v3(dy, W0, &self.acc.w0_dot);
+        for k in 0..self.n {
+            dy[HINGES + k] = if self.released[k] {
+                y[HINGES + self.n + k]
+            } else {
+                0.0
+            };
+            dy[HINGES + self.n + k] = self.acc.alpha_ddot[k];
+        }
+    }
+
+    fn project(&self, y: &mut [f64]) -> f64 {
+        kin::normalize_at(y, Q0)
+    }
+
+    fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        check_finite(t, y, self.n)
+    }
+}
+
+fn check_finite(t: f64, y: &[f64], n: usize) -> Result<(), SimError> {
+    let names = ["position", "attitude", "velocity", "angular velocity"];
+    let ranges = [(R0, 3), (Q0, 4), (V0, 3), (W0, 3)];
+    for (name, (i, len)) in names.iter().zip(ranges) {
+        if y[i..i + len].iter().any(|x| !x.is_finite()) {
+            return Err(SimError::NonFinite {
+                t_s: t,
+                body: "sat".into(),
+                what: (*name).into(),
+            });
+        }
+    }
+    for k in 0..n {
+        for (what, i) in [("hinge angle", HINGES + k), ("hinge rate", HINGES + n + k)] {
+            if !y[i].is_finite() {
+                return Err(SimError::NonFinite {
+                    t_s: t,
+                    body: body_name(k + 1),
+                    what: what.into(),
+                });
+            }
+        }
+        let rate = y[HINGES + n + k];
+        if rate.abs() > 1e4 {
+            return Err(SimError::Diverged {
+                t_s: t,
+                body: body_name(k + 1),
+                what: format!("hinge rate {rate} rad/s"),
+            });
+        }
+    }
+    let w = v3(y, W0).norm();
+    if w > 1e5 {
+        return Err(SimError::Diverged {
+            t_s: t,
+            body: "sat".into(),
+            what: format!("|ω0| = {w} rad/s"),
+        });
+    }
+    Ok(())
+}
+
+impl Sampler for Unfold {
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<Sample, SimError> {
+        self.geometry(y);
+        self.accelerations(t, y)?;
+        let q0u = kin::unit(y, Q0);
+        let r0 = v3(y, R0);
+        let v0 = v3(y, V0);
+        let w0 = v3(y, W0);
+        let mut bodies = vec![BodyState {
+            r_m: r0,
+            v_m_s: v0,
+            q: *q0u.as_ref(),
+            w_rad_s: w0,
+        }];
+        let mut hinges = Vec::with_capacity(self.n);
+        let mut energy = 0.0;
+        for (k, g) in self.geom.iter().enumerate() {
+            let alpha = y[HINGES + k];
+            let ad = y[HINGES + self.n + k];
+            let dq = Scenario::unfold_relative_attitude(alpha);
+            let qk = q0u * dq;
+            let vel_b0 = w0.cross(&g.rho) + g.xs * ad;
+            bodies.push(BodyState {
+                r_m: r0 + q0u * g.rho,
+                v_m_s: v0 + q0u * vel_b0,
+                q: *qk.as_ref(),
+                w_rad_s: g.drot.inverse() * g.omega,
+            });
+            hinges.push(HingeState {
+                alpha_rad: alpha,
+                alpha_dot_rad_s: ad,
+            });
+            energy += 0.5 * self.ih * self.k_spring * alpha * alpha;
+        }
+        Ok(Sample {
+            t_s: t,
+            bodies,
+            hinges,
+            fd_n: self.acc.fd,
+            md_n_m: self.acc.md,
+            e_spring_j: energy,
+        })
+    }
+}
+
+pub(crate) fn run(
+    scenario: &Scenario,
+    case: &Case,
+    paper: bool,
+    releases: &[f64],
+    settings: &Settings,
+) -> Result<(Trajectory, Stats), SimError> {
+    let mut sys = Unfold::new(scenario, paper);
+    let mut y = sys.initial_state(scenario);
+    let mut rec = Recorder::new(case, releases);
+    // Releases in order: the k-th stop releases IPS k. Several IPS released at the same
+    // instant (te = 0) are all released at that stop.
+    let mut release_at = |sys: &mut Unfold, t: f64, _y: &mut [f64]| {
+        for (k, &tk) in releases.iter().enumerate() {
+            if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
+                sys.released[k] = true;
+            }
+        }
+    };
+    let stats = ode::integrate(
+        &mut sys,
+        settings.method,
+        0.0,
+        case.end_s,
+        &mut y,
+        releases,
+        &mut release_at,
+        &mut rec,
+    )?;
+    Ok((rec.trajectory, stats))
+}
