@@ -73,6 +73,13 @@ struct RunArgs {
     /// created and an existing one is left untouched.
     #[arg(long, value_name = "OUT")]
     csv: PathBuf,
+    /// Relative tolerance of the adaptive Dormand–Prince integrator (analytic models;
+    /// the absolute tolerance is a tenth of it).
+    #[arg(long, value_name = "TOL", default_value_t = 1e-12)]
+    rtol: f64,
+    /// Integrate with fixed-step RK4 at this step (s) instead of the adaptive method.
+    #[arg(long, value_name = "S")]
+    rk4_step_s: Option<f64>,
     #[command(flatten)]
     fixture: FixtureArg,
 }
@@ -96,17 +103,38 @@ fn load(fixture: &FixtureArg) -> Result<spinsat_scenario::Scenario> {
 fn run(args: RunArgs) -> Result<()> {
     let scenario = load(&args.fixture)?;
     let case = scenario.case(&args.case)?;
-    let name = match args.model {
-        ModelArg::Coupled => "coupled",
-        ModelArg::Paper => "paper",
-        ModelArg::FreeFlight => "free-flight",
-        ModelArg::Reference => "reference",
+    let model = match args.model {
+        ModelArg::Coupled => spinsat_newton_euler::Model::Coupled,
+        ModelArg::Paper => spinsat_newton_euler::Model::Paper,
+        ModelArg::FreeFlight => spinsat_newton_euler::Model::FreeFlight,
+        ModelArg::Reference => anyhow::bail!(
+            "model `reference` is not implemented yet (case `{}`); nothing was written to {}",
+            case.name,
+            args.csv.display()
+        ),
     };
-    anyhow::bail!(
-        "model `{name}` is not implemented yet (case `{}`); nothing was written to {}",
+    let settings = match args.rk4_step_s {
+        Some(h) => spinsat_newton_euler::Settings::rk4(h),
+        None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
+    };
+    let (traj, stats) =
+        spinsat_newton_euler::simulate_with_stats(&scenario, case, model, &settings)
+            .with_context(|| format!("{} model, case `{}`", model.as_str(), case.name))?;
+    traj.write_csv(&args.csv)
+        .with_context(|| format!("writing {}", args.csv.display()))?;
+    eprintln!(
+        "{} {}: {} rows to {} ({} steps, {} rejected, {} derivative evaluations, {} events, max ||q|-1| {:.1e})",
         case.name,
-        args.csv.display()
-    )
+        model.as_str(),
+        traj.samples.len(),
+        args.csv.display(),
+        stats.steps,
+        stats.rejected,
+        stats.evals,
+        stats.events,
+        stats.max_quaternion_drift
+    );
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -123,7 +151,7 @@ fn main() -> ExitCode {
             )
         }),
     };
-    match result.context("spinsat failed") {
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

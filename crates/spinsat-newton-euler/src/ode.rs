@@ -16,6 +16,10 @@
 //! exactly there, the system is told ([`HybridSystem::apply_event`]) and integration
 //! restarts. No step straddles an event or a scheduled stop.
 
+// Stage loops index several parallel arrays at once; iterator zips would hide the
+// tableau.
+#![allow(clippy::needless_range_loop)]
+
 use crate::SimError;
 
 /// A system of first-order ODEs with switching modes.
@@ -288,6 +292,7 @@ fn hermite_dense(w: &mut Work, y: &[f64], h: f64, f1: &[f64]) {
 /// Integrate `sys` from `t0` to `t_end` starting at `y`, stopping exactly at each of
 /// `stops` (sorted; the callback `at_stop` may change the system there) and serving
 /// `out`. `y` holds the final state on return.
+#[allow(clippy::too_many_arguments)]
 pub fn integrate<S: HybridSystem, O: Output<S>>(
     sys: &mut S,
     method: Method,

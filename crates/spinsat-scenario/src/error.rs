@@ -16,7 +16,9 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
     /// The file holds nothing but whitespace and comments.
-    #[error("{file}: the fixture is empty (expected [satellite], [ips], [unfold], [expand] and [[case]] tables)")]
+    #[error(
+        "{file}: the fixture is empty (expected [satellite], [ips], [unfold], [expand] and [[case]] tables)"
+    )]
     Empty {
         /// The fixture's name.
         file: String,
@@ -75,7 +77,9 @@ pub enum TrajectoryError {
         source: csv::Error,
     },
     /// The header lacks a column the format requires.
-    #[error("{path}: missing column `{column}` (a spinsat trajectory needs t, the 13 state columns of sat and of every ips<k>, fd_x..md_z and e_spring)")]
+    #[error(
+        "{path}: missing column `{column}` (a spinsat trajectory needs t, the 13 state columns of sat and of every ips<k>, fd_x..md_z and e_spring)"
+    )]
     MissingColumn {
         /// The file.
         path: PathBuf,
@@ -107,7 +111,9 @@ pub enum TrajectoryError {
         expected: usize,
     },
     /// The time column does not increase strictly.
-    #[error("{path}: line {line}, column `t`: time {t_s} s does not increase (previous row: {previous_s} s)")]
+    #[error(
+        "{path}: line {line}, column `t`: time {t_s} s does not increase (previous row: {previous_s} s)"
+    )]
     NonIncreasingTime {
         /// The file.
         path: PathBuf,

@@ -25,7 +25,7 @@ mod trajectory;
 
 pub use error::{ScenarioError, TrajectoryError};
 pub use scenario::{
-    Case, ExpandParams, IpsSet, IpsShape, ModelKind, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML,
-    Pose, Satellite, Scenario, UnfoldParams,
+    Case, ExpandParams, IpsSet, IpsShape, ModelKind, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML, Pose,
+    Satellite, Scenario, UnfoldParams,
 };
 pub use trajectory::{BodyState, HingeState, Sample, Trajectory, body_name, csv_header};

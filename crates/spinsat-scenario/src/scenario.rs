@@ -396,10 +396,7 @@ impl Scenario {
                 }
             }
         })?;
-        let mut v = Validator {
-            file,
-            error: None,
-        };
+        let mut v = Validator { file, error: None };
         let scenario = v.scenario(raw, file);
         match v.error {
             Some(e) => Err(e),
@@ -652,7 +649,10 @@ impl Validator<'_> {
         }
         let scale = j.abs().max().max(f64::MIN_POSITIVE);
         if (j - j.transpose()).abs().max() > 1e-12 * scale {
-            self.fail(path, format!("an inertia tensor must be symmetric, got {rows:?}"));
+            self.fail(
+                path,
+                format!("an inertia tensor must be symmetric, got {rows:?}"),
+            );
             return j;
         }
         let mut e: Vec<f64> = j.symmetric_eigen().eigenvalues.iter().copied().collect();
@@ -796,7 +796,9 @@ impl Validator<'_> {
                 );
             }
             let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
-            let event_step_s = rc.event_step_s.map(|x| self.positive(&p("event_step_s"), x));
+            let event_step_s = rc
+                .event_step_s
+                .map(|x| self.positive(&p("event_step_s"), x));
             let event_window_s = match (rc.event_step_s, rc.event_window_s) {
                 (Some(_), Some(w)) => self.positive(&p("event_window_s"), w),
                 (None, Some(w)) => {

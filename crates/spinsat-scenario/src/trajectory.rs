@@ -144,7 +144,9 @@ impl Trajectory {
                 )));
             }
             if s.t_s.partial_cmp(&previous) != Some(std::cmp::Ordering::Greater) {
-                return Err(bad(format!("time does not increase (previous {previous} s)")));
+                return Err(bad(format!(
+                    "time does not increase (previous {previous} s)"
+                )));
             }
             previous = s.t_s;
             vals.clear();

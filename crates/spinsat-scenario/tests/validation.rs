@@ -19,7 +19,12 @@ fn closed_form_paper_fixture_mass_properties() {
     let names: Vec<_> = s.cases.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
         names,
-        ["unfold-te0.01", "unfold-te0.4", "expand-te0.01", "expand-te0.08"]
+        [
+            "unfold-te0.01",
+            "unfold-te0.4",
+            "expand-te0.01",
+            "expand-te0.08"
+        ]
     );
     assert_eq!(s.case("expand-te0.08").unwrap().model, ModelKind::Expand);
     // The stowed U pack lies with its lever along t_k: CoM at 0.6 e_k + 0.25 t_k.
@@ -36,7 +41,10 @@ fn closed_form_spin_axis_ratios_of_spec() {
     let s = Scenario::paper();
     let ratio = |m, p| {
         let (_, c, j) = s.composite(m, p);
-        assert!(c.norm() < 1e-12, "three evenly spaced IPS keep the CoM on the axis");
+        assert!(
+            c.norm() < 1e-12,
+            "three evenly spaced IPS keep the CoM on the axis"
+        );
         j[(0, 0)] / j[(1, 1)].max(j[(2, 2)])
     };
     let (_, _, ju) = s.composite(ModelKind::Unfold, Pose::Deployed);
@@ -51,26 +59,140 @@ fn closed_form_spin_axis_ratios_of_spec() {
 /// One bad fixture per kind: (what is wrong, text to replace, replacement, the field path
 /// or phrase the message must contain, the offending value it must show).
 const BAD: &[(&str, &str, &str, &str, &str)] = &[
-    ("syntax error", "mass_kg = 150.0", "mass_kg = = 150.0", "TOML syntax error", ":7:"),
-    ("unknown key", "radius_m = 0.6\n", "radius_m = 0.6\nradius_mm = 600\n", "radius_mm", "unknown field"),
-    ("wrong type", "mass_kg = 150.0", "mass_kg = \"heavy\"", "satellite.mass_kg", "heavy"),
-    ("missing field", "height_m = 1.7\n", "", "satellite", "height_m"),
-    ("NaN", "mass_kg = 150.0", "mass_kg = nan", "satellite.mass_kg", "NaN"),
-    ("infinity", "omega0_rad_s = [10.0, 0.03, 0.03]", "omega0_rad_s = [10.0, inf, 0.03]", "satellite.omega0_rad_s[1]", "inf"),
-    ("non-positive mass", "mass_kg = 2.0", "mass_kg = 0.0", "ips.mass_kg", "got 0"),
-    ("non-positive length", "sphere_radius_m = 0.3", "sphere_radius_m = -0.3", "expand.sphere_radius_m", "-0.3"),
-    ("non-positive step", "output_step_s = 1.0e-3\n\n[[case]]\nname = \"unfold-te0.4\"", "output_step_s = 0.0\n\n[[case]]\nname = \"unfold-te0.4\"", "case[0].output_step_s", "got 0"),
-    ("negative stiffness", "stiffness_per_s2 = 100.0", "stiffness_per_s2 = -100.0", "unfold.stiffness_per_s2", "-100"),
-    ("negative damping", "damping_n_s_per_m = 2.828e4", "damping_n_s_per_m = -2.828e4", "expand.stop.damping_n_s_per_m", "-28280"),
-    ("negative interval", "interval_s = 0.08", "interval_s = -0.08", "case[3].interval_s", "-0.08"),
-    ("end before last release", "interval_s = 0.4\nend_s = 2.0", "interval_s = 0.4\nend_s = 0.7", "case[1].end_s", "0.8"),
-    ("inertia not positive definite", "height_m = 1.7\n", "height_m = 1.7\ninertia_kg_m2 = [[27.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 49.6]]\n", "satellite.inertia_kg_m2", "-1"),
-    ("inertia breaks triangle inequality", "height_m = 1.7\n", "height_m = 1.7\ninertia_kg_m2 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 3.0]]\n", "satellite.inertia_kg_m2", "triangle"),
-    ("unknown model", "model = \"expand\"\ninterval_s = 0.08", "model = \"inflate\"\ninterval_s = 0.08", "case[3].model", "inflate"),
+    (
+        "syntax error",
+        "mass_kg = 150.0",
+        "mass_kg = = 150.0",
+        "TOML syntax error",
+        ":7:",
+    ),
+    (
+        "unknown key",
+        "radius_m = 0.6\n",
+        "radius_m = 0.6\nradius_mm = 600\n",
+        "radius_mm",
+        "unknown field",
+    ),
+    (
+        "wrong type",
+        "mass_kg = 150.0",
+        "mass_kg = \"heavy\"",
+        "satellite.mass_kg",
+        "heavy",
+    ),
+    (
+        "missing field",
+        "height_m = 1.7\n",
+        "",
+        "satellite",
+        "height_m",
+    ),
+    (
+        "NaN",
+        "mass_kg = 150.0",
+        "mass_kg = nan",
+        "satellite.mass_kg",
+        "NaN",
+    ),
+    (
+        "infinity",
+        "omega0_rad_s = [10.0, 0.03, 0.03]",
+        "omega0_rad_s = [10.0, inf, 0.03]",
+        "satellite.omega0_rad_s[1]",
+        "inf",
+    ),
+    (
+        "non-positive mass",
+        "mass_kg = 2.0",
+        "mass_kg = 0.0",
+        "ips.mass_kg",
+        "got 0",
+    ),
+    (
+        "non-positive length",
+        "sphere_radius_m = 0.3",
+        "sphere_radius_m = -0.3",
+        "expand.sphere_radius_m",
+        "-0.3",
+    ),
+    (
+        "non-positive step",
+        "output_step_s = 1.0e-3\n\n[[case]]\nname = \"unfold-te0.4\"",
+        "output_step_s = 0.0\n\n[[case]]\nname = \"unfold-te0.4\"",
+        "case[0].output_step_s",
+        "got 0",
+    ),
+    (
+        "negative stiffness",
+        "stiffness_per_s2 = 100.0",
+        "stiffness_per_s2 = -100.0",
+        "unfold.stiffness_per_s2",
+        "-100",
+    ),
+    (
+        "negative damping",
+        "damping_n_s_per_m = 2.828e4",
+        "damping_n_s_per_m = -2.828e4",
+        "expand.stop.damping_n_s_per_m",
+        "-28280",
+    ),
+    (
+        "negative interval",
+        "interval_s = 0.08",
+        "interval_s = -0.08",
+        "case[3].interval_s",
+        "-0.08",
+    ),
+    (
+        "end before last release",
+        "interval_s = 0.4\nend_s = 2.0",
+        "interval_s = 0.4\nend_s = 0.7",
+        "case[1].end_s",
+        "0.8",
+    ),
+    (
+        "inertia not positive definite",
+        "height_m = 1.7\n",
+        "height_m = 1.7\ninertia_kg_m2 = [[27.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 49.6]]\n",
+        "satellite.inertia_kg_m2",
+        "-1",
+    ),
+    (
+        "inertia breaks triangle inequality",
+        "height_m = 1.7\n",
+        "height_m = 1.7\ninertia_kg_m2 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 3.0]]\n",
+        "satellite.inertia_kg_m2",
+        "triangle",
+    ),
+    (
+        "unknown model",
+        "model = \"expand\"\ninterval_s = 0.08",
+        "model = \"inflate\"\ninterval_s = 0.08",
+        "case[3].model",
+        "inflate",
+    ),
     ("zero IPS", "count = 3", "count = 0", "ips.count", "got 0"),
-    ("duplicate case names", "name = \"expand-te0.08\"", "name = \"expand-te0.01\"", "case[3].name", "expand-te0.01"),
-    ("stiffness not PSD", "torque_rot_n_m_per_rad = 50.0", "torque_rot_n_m_per_rad = -50.0", "expand.stiffness", "eigenvalue -5"),
-    ("damping not symmetric", "force_rot_n_s_per_rad = 0.0", "force_rot_n_s_per_rad = 1.0", "expand.damping", "symmetric"),
+    (
+        "duplicate case names",
+        "name = \"expand-te0.08\"",
+        "name = \"expand-te0.01\"",
+        "case[3].name",
+        "expand-te0.01",
+    ),
+    (
+        "stiffness not PSD",
+        "torque_rot_n_m_per_rad = 50.0",
+        "torque_rot_n_m_per_rad = -50.0",
+        "expand.stiffness",
+        "eigenvalue -5",
+    ),
+    (
+        "damping not symmetric",
+        "force_rot_n_s_per_rad = 0.0",
+        "force_rot_n_s_per_rad = 1.0",
+        "expand.damping",
+        "symmetric",
+    ),
 ];
 
 #[test]
@@ -84,9 +206,15 @@ fn every_bad_fixture_kind_names_its_field() {
         let err = Scenario::from_toml_str(&text, "bad.toml")
             .expect_err(&format!("{what}: the bad fixture was accepted"));
         let msg = err.to_string();
-        assert!(msg.starts_with("bad.toml"), "{what}: no file name in `{msg}`");
+        assert!(
+            msg.starts_with("bad.toml"),
+            "{what}: no file name in `{msg}`"
+        );
         assert!(msg.contains(path), "{what}: `{msg}` does not name `{path}`");
-        assert!(msg.contains(value), "{what}: `{msg}` does not show `{value}`");
+        assert!(
+            msg.contains(value),
+            "{what}: `{msg}` does not show `{value}`"
+        );
     }
 }
 
@@ -98,7 +226,10 @@ fn empty_and_missing_files_are_errors() {
     let err = Scenario::from_toml_file("/nonexistent/dir/x.toml").unwrap_err();
     assert!(err.to_string().contains("/nonexistent/dir/x.toml"), "{err}");
     let err = Scenario::paper().case("unfold-te9").unwrap_err();
-    assert!(err.to_string().contains("unfold-te0.01"), "lists known cases: {err}");
+    assert!(
+        err.to_string().contains("unfold-te0.01"),
+        "lists known cases: {err}"
+    );
 }
 
 #[test]
