@@ -141,7 +141,6 @@ struct Work {
     cont: [Vec<f64>; 5],
     g0: Vec<f64>,
     g1: Vec<f64>,
-    yint: Vec<f64>,
 }
 
 impl Work {
@@ -154,7 +153,6 @@ impl Work {
             cont: [v(), v(), v(), v(), v()],
             g0: vec![0.0; m],
             g1: vec![0.0; m],
-            yint: v(),
         }
     }
 }
@@ -309,6 +307,8 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
     let mut stats = Stats::default();
     let mut t = t0;
     let mut f1 = vec![0.0; n];
+    let mut yint = vec![0.0; n];
+    let mut groot = vec![0.0; m];
     let mut h_adapt = 0.0;
 
     // Scheduled stops strictly inside (t0, t_end], then t_end.
@@ -325,7 +325,7 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
         out.on_event(s);
     }
     stats.max_quaternion_drift = sys.project(y);
-    emit_until(sys, out, t, y, &w, Interp::Hermite, t, 0.0, true)?;
+    emit_until(sys, out, &mut yint, t, y, &w, Interp::Hermite, t, 0.0, true)?;
 
     for &target in &targets {
         sys.deriv(t, y, &mut w.k[0]);
@@ -391,18 +391,20 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
             let mut event: Option<usize> = None;
             if m > 0 {
                 sys.switches(t_new, &w.y1, &mut w.g1);
-                let crossed = (0..m).filter(|&i| w.g1[i] < 0.0).collect::<Vec<_>>();
-                if !crossed.is_empty() {
+                if w.g1.iter().any(|&g| g < 0.0) {
                     sys.switches(t, y, &mut w.g0);
                     // Earliest root among the crossed functions, on the interpolant.
-                    let mut best = (t_new, crossed[0]);
-                    for &i in &crossed {
-                        let tr = locate_root(sys, &mut w, kind, t, h, i);
+                    let mut best = (f64::INFINITY, usize::MAX);
+                    for i in 0..m {
+                        if w.g1[i] >= 0.0 {
+                            continue;
+                        }
+                        let tr = locate_root(sys, &mut w, &mut yint, &mut groot, kind, t, h, i);
                         if tr < best.0 {
                             best = (tr, i);
                         }
                     }
-                    let (t_ev, i_ev) = best;
+                    let (t_ev, i_ev) = (best.0.min(t_new), best.1);
                     event = Some(i_ev);
                     if t_ev < t_new {
                         // Redo the step so that it ends exactly at the event.
@@ -421,15 +423,15 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
                             }
                         }
                         t_new = t_ev;
-                        emit_until(sys, out, t, y, &w, kind, t_new, h_ev, false)?;
+                        emit_until(sys, out, &mut yint, t, y, &w, kind, t_new, h_ev, false)?;
                     } else {
-                        emit_until(sys, out, t, y, &w, kind, t_new, h, false)?;
+                        emit_until(sys, out, &mut yint, t, y, &w, kind, t_new, h, false)?;
                     }
                 } else {
-                    emit_until(sys, out, t, y, &w, kind, t_new, h, false)?;
+                    emit_until(sys, out, &mut yint, t, y, &w, kind, t_new, h, false)?;
                 }
             } else {
-                emit_until(sys, out, t, y, &w, kind, t_new, h, false)?;
+                emit_until(sys, out, &mut yint, t, y, &w, kind, t_new, h, false)?;
             }
 
             // --- accept ---------------------------------------------------------------
@@ -462,13 +464,13 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
                 // (The projection moved y by O(1e-16); f at the unprojected point stands.)
                 w.k[0].copy_from_slice(&f1);
             }
-            emit_until(sys, out, t, y, &w, kind, t, 0.0, true)?;
+            emit_until(sys, out, &mut yint, t, y, &w, kind, t, 0.0, true)?;
         }
         if target < t_end {
             at_stop(sys, target, y);
             out.on_event(target);
         }
-        emit_until(sys, out, t, y, &w, Interp::Hermite, t, 0.0, true)?;
+        emit_until(sys, out, &mut yint, t, y, &w, Interp::Hermite, t, 0.0, true)?;
     }
     Ok(stats)
 }
@@ -480,6 +482,7 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
 fn emit_until<S, O: Output<S>>(
     sys: &mut S,
     out: &mut O,
+    yint: &mut [f64],
     t0: f64,
     y_end: &[f64],
     w: &Work,
@@ -489,11 +492,10 @@ fn emit_until<S, O: Output<S>>(
     at_end: bool,
 ) -> Result<(), SimError> {
     let eps = 1e-12 * t1.abs().max(1.0);
-    let mut yint = w.yint.clone();
     while let Some(tn) = out.next_time() {
         if tn < t1 - eps && h > 0.0 {
-            interpolate(w, kind, t0, h, tn, &mut yint);
-            out.record(sys, tn, &yint)?;
+            interpolate(w, kind, t0, h, tn, yint);
+            out.record(sys, tn, yint)?;
         } else if at_end && tn <= t1 + eps {
             out.record(sys, tn, y_end)?;
         } else {
@@ -505,20 +507,20 @@ fn emit_until<S, O: Output<S>>(
 
 /// Illinois regula falsi for the first zero of switching function `i` on the step's
 /// interpolant; returns the event time.
+#[allow(clippy::too_many_arguments)]
 fn locate_root<S: HybridSystem>(
     sys: &mut S,
     w: &mut Work,
+    yint: &mut [f64],
+    g: &mut [f64],
     kind: Interp,
     t0: f64,
     h: f64,
     i: usize,
 ) -> f64 {
-    let m = w.g0.len();
-    let mut g = vec![0.0; m];
-    let mut yint = w.yint.clone();
     let mut eval = |sys: &mut S, w: &Work, t: f64| {
-        interpolate(w, kind, t0, h, t, &mut yint);
-        sys.switches(t, &yint, &mut g);
+        interpolate(w, kind, t0, h, t, yint);
+        sys.switches(t, yint, g);
         g[i]
     };
     let (mut a, mut b) = (t0, t0 + h);

@@ -67,6 +67,8 @@ pub(crate) struct Unfold {
     xi_damp: f64,
     alpha0: f64,
     released: Vec<bool>,
+    /// Index of each released hinge among the α̈ unknowns.
+    dof: Vec<Option<usize>>,
     // Scratch, allocated once.
     mass: Vec<f64>,
     rhs: Vec<f64>,
@@ -93,6 +95,7 @@ impl Unfold {
             xi_damp: s.unfold.damping_per_s,
             alpha0: s.unfold.stowed_angle_rad,
             released: vec![false; n],
+            dof: vec![None; n],
             mass: vec![0.0; (6 + n) * (6 + n)],
             rhs: vec![0.0; 6 + n],
             geom: Vec::with_capacity(n),
@@ -152,8 +155,7 @@ impl Unfold {
             self.paper_accelerations(y, &w0);
         } else {
             // Kane / natural orthogonal complement: unknowns (A0, ω̇0, α̈ of released).
-            let dofs: Vec<usize> = (0..n).filter(|&k| self.released[k]).collect();
-            let nd = 6 + dofs.len();
+            let nd = 6 + self.dof.iter().flatten().count();
             let mm = &mut self.mass[..nd * nd];
             mm.fill(0.0);
             let rhs = &mut self.rhs[..nd];
@@ -194,7 +196,7 @@ impl Unfold {
                     rhs[i] += f_lin[i];
                     rhs[3 + i] += f_ang[i];
                 }
-                if let Some(d) = dofs.iter().position(|&kk| kk == k) {
+                if let Some(d) = self.dof[k] {
                     let c = 6 + d;
                     let lin = g.xs * m;
                     let ang = g.rho.cross(&g.xs) * m + g.j * Vector3::x();
@@ -215,9 +217,8 @@ impl Unfold {
             }
             self.acc.a0 = Vector3::new(rhs[0], rhs[1], rhs[2]);
             self.acc.w0_dot = Vector3::new(rhs[3], rhs[4], rhs[5]);
-            self.acc.alpha_ddot.fill(0.0);
-            for (d, &k) in dofs.iter().enumerate() {
-                self.acc.alpha_ddot[k] = rhs[6 + d];
+            for k in 0..n {
+                self.acc.alpha_ddot[k] = self.dof[k].map_or(0.0, |d| rhs[6 + d]);
             }
         }
         // Connection loads, recovered from the pack side (docs/physics.md §3).
@@ -411,6 +412,13 @@ pub(crate) fn run(
             if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
                 sys.released[k] = true;
             }
+        }
+        let mut next = 0;
+        for k in 0..sys.n {
+            sys.dof[k] = sys.released[k].then(|| {
+                next += 1;
+                next - 1
+            });
         }
     };
     let stats = ode::integrate(
