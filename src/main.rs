@@ -7,6 +7,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod compare_cmd;
+mod golden_cmd;
+mod progress;
 mod show;
 
 /// Verification harness for the dynamics of a spinning satellite deploying inflatable
@@ -32,6 +35,71 @@ enum Command {
     Run(RunArgs),
     /// Write the validation report (markdown + SVG figures) of every case.
     Report(ReportArgs),
+    /// Compare trajectory A (the model) with trajectory B (the reference): Table-2-style
+    /// RMS tables of F_d, M_d and of the deviations from free flight, and the vector
+    /// NRMSE of e_ω, F_d and M_d. Exit status 0 when the largest of those three NRMSE is
+    /// within --tolerance, 1 when it exceeds it, 2 on an error (a file that is not a
+    /// trajectory, an unknown case…).
+    Compare(CompareArgs),
+    /// Write the golden trajectories into fixtures/golden/: the analytic models at tight
+    /// accuracy (every case × coupled, paper, free flight) and the rapier reference at its
+    /// default settings, decimated.
+    Golden(GoldenArgs),
+    /// Hold the analytic models, at their default settings, to their goldens (the
+    /// refactor check). Exit status 1 when any differs by more than --tolerance.
+    Check(CheckArgs),
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// Trajectory CSV of the model under test.
+    a: PathBuf,
+    /// Trajectory CSV of the reference.
+    b: PathBuf,
+    /// Largest vector NRMSE of e_ω, F_d and M_d that passes.
+    #[arg(long, value_name = "X", default_value_t = 1e-3)]
+    tolerance: f64,
+    /// Case the files belong to (default: inferred from B — model, horizon and release
+    /// times). Needed for the free-flight baseline and the release/tightening instants.
+    #[arg(long, value_name = "NAME")]
+    case: Option<String>,
+    #[command(flatten)]
+    fixture: FixtureArg,
+}
+
+#[derive(clap::Args)]
+struct GoldenArgs {
+    /// Directory of the golden files.
+    #[arg(long, value_name = "DIR", default_value = "fixtures/golden")]
+    dir: PathBuf,
+    /// Which goldens to write.
+    #[arg(long, value_enum, default_value = "all")]
+    kind: GoldenKind,
+    #[command(flatten)]
+    fixture: FixtureArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum GoldenKind {
+    /// Analytic models (seconds).
+    Analytic,
+    /// The rapier reference (minutes).
+    Reference,
+    /// Both.
+    All,
+}
+
+#[derive(clap::Args)]
+struct CheckArgs {
+    /// Directory of the golden files.
+    #[arg(long, value_name = "DIR", default_value = "fixtures/golden")]
+    dir: PathBuf,
+    /// Largest relative difference that passes (per column group, relative to the
+    /// group's largest magnitude in the golden).
+    #[arg(long, value_name = "X", default_value_t = 1e-9)]
+    tolerance: f64,
+    #[command(flatten)]
+    fixture: FixtureArg,
 }
 
 #[derive(Subcommand)]
@@ -80,6 +148,10 @@ struct RunArgs {
     /// Integrate with fixed-step RK4 at this step (s) instead of the adaptive method.
     #[arg(long, value_name = "S")]
     rk4_step_s: Option<f64>,
+    /// Reference only: the finest rapier step (s) of model U (default 1e-5) or model E
+    /// (default 1e-6); the Richardson pair and the other settings keep their defaults.
+    #[arg(long, value_name = "S")]
+    ref_dt: Option<f64>,
     #[command(flatten)]
     fixture: FixtureArg,
 }
@@ -107,11 +179,7 @@ fn run(args: RunArgs) -> Result<()> {
         ModelArg::Coupled => spinsat_newton_euler::Model::Coupled,
         ModelArg::Paper => spinsat_newton_euler::Model::Paper,
         ModelArg::FreeFlight => spinsat_newton_euler::Model::FreeFlight,
-        ModelArg::Reference => anyhow::bail!(
-            "model `reference` is not implemented yet (case `{}`); nothing was written to {}",
-            case.name,
-            args.csv.display()
-        ),
+        ModelArg::Reference => return run_reference(&scenario, case, &args),
     };
     let settings = match args.rk4_step_s {
         Some(h) => spinsat_newton_euler::Settings::rk4(h),
@@ -137,9 +205,99 @@ fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_reference(
+    scenario: &spinsat_scenario::Scenario,
+    case: &spinsat_scenario::Case,
+    args: &RunArgs,
+) -> Result<()> {
+    let mut settings = spinsat_rapier::ReferenceSettings::default();
+    if let Some(dt) = args.ref_dt {
+        match case.model {
+            spinsat_scenario::ModelKind::Unfold => settings.dt_s = dt,
+            spinsat_scenario::ModelKind::Expand => settings.expand_dt_s = dt,
+        }
+    }
+    let bar = progress::bar(&case.name);
+    let start = std::time::Instant::now();
+    let traj = spinsat_rapier::simulate_with_progress(scenario, case, &settings, &|f| {
+        progress::set(&bar, f)
+    })
+    .with_context(|| format!("reference model, case `{}`", case.name))?;
+    bar.finish_and_clear();
+    traj.write_csv(&args.csv)
+        .with_context(|| format!("writing {}", args.csv.display()))?;
+    eprintln!(
+        "{} reference: {} rows to {} in {:.1} s",
+        case.name,
+        traj.samples.len(),
+        args.csv.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn golden(args: GoldenArgs) -> Result<()> {
+    let s = load(&args.fixture)?;
+    if matches!(args.kind, GoldenKind::Analytic | GoldenKind::All) {
+        golden_cmd::write_analytic(&s, &args.dir)?;
+    }
+    if matches!(args.kind, GoldenKind::Reference | GoldenKind::All) {
+        let settings = spinsat_rapier::ReferenceSettings::default();
+        for case in &s.cases {
+            let bar = progress::bar(&case.name);
+            let traj = spinsat_rapier::simulate_with_progress(&s, case, &settings, &|f| {
+                progress::set(&bar, f)
+            })
+            .with_context(|| format!("reference model, case `{}`", case.name))?;
+            bar.finish_and_clear();
+            golden_cmd::write_reference(case, &traj, &args.dir)?;
+        }
+    }
+    Ok(())
+}
+
+fn check(args: CheckArgs) -> Result<bool> {
+    let s = load(&args.fixture)?;
+    let mut ok = true;
+    for (what, d) in golden_cmd::check_analytic(&s, &args.dir)? {
+        let pass = d.max_rel <= args.tolerance;
+        ok &= pass;
+        println!("{} {what}: {d}", if pass { "pass" } else { "FAIL" });
+    }
+    Ok(ok)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Compare(args) => {
+            let verdict = load(&args.fixture).and_then(|s| {
+                compare_cmd::run(&s, &args.a, &args.b, args.case.as_deref(), args.tolerance)
+            });
+            return match verdict {
+                Ok(v) if v.worst <= args.tolerance => ExitCode::SUCCESS,
+                Ok(v) => {
+                    eprintln!(
+                        "the largest vector NRMSE, {} = {:.3e}, exceeds the tolerance {:e}",
+                        v.what, v.worst, args.tolerance
+                    );
+                    ExitCode::from(1)
+                }
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            };
+        }
+        Command::Golden(args) => golden(args),
+        Command::Check(args) => match check(args) {
+            Ok(true) => Ok(()),
+            Ok(false) => {
+                eprintln!("some models differ from their goldens");
+                return ExitCode::from(1);
+            }
+            Err(e) => Err(e),
+        },
         Command::Scenario(ScenarioCommand::Show(f)) => {
             load(&f).map(|s| print!("{}", show::render(&s)))
         }

@@ -108,3 +108,44 @@ fn cli_run_writes_a_trajectory_that_reads_back() {
     assert_eq!(t.n_ips(), 3);
     assert!(t.has_hinges());
 }
+
+#[test]
+fn cli_compare_exit_status_follows_the_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    for model in ["coupled", "paper"] {
+        let o = spinsat(
+            p,
+            &[
+                "run",
+                "--case",
+                "unfold-te0.01",
+                "--model",
+                model,
+                "--csv",
+                &format!("{model}.csv"),
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let same = spinsat(p, &["compare", "coupled.csv", "coupled.csv"]);
+    assert_eq!(same.status.code(), Some(0), "{}", stderr(&same));
+    assert!(
+        String::from_utf8_lossy(&same.stdout).contains("case `unfold-te0.01`"),
+        "the case is inferred"
+    );
+    let differ = spinsat(
+        p,
+        &["compare", "coupled.csv", "paper.csv", "--tolerance", "0.01"],
+    );
+    assert_eq!(differ.status.code(), Some(1), "{}", stderr(&differ));
+    assert!(stderr(&differ).contains("exceeds the tolerance"));
+    std::fs::write(p.join("junk.csv"), "t,x\n0,1\n").unwrap();
+    let junk = spinsat(p, &["compare", "junk.csv", "coupled.csv"]);
+    assert_eq!(junk.status.code(), Some(2));
+    assert!(
+        stderr(&junk).contains("missing column"),
+        "{}",
+        stderr(&junk)
+    );
+}

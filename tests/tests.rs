@@ -1,3 +1,6 @@
-//! The spinsat gate: cross-crate integration tests. `cargo test --release` runs them all.
+//! The spinsat gate: cross-crate integration tests. `cargo test --release` runs them all,
+//! together with each crate's own tests (closed-form cases, conservation, convergence).
 
+mod audit;
 mod cli;
+mod golden;

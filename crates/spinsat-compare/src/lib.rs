@@ -13,7 +13,7 @@
 //! No function panics on bad input: every one returns [`CompareError`], which names the
 //! input by its role and the sample and instant at fault.
 //!
-//! ## Resampling and integration ([`resample`], [`series`])
+//! ## Resampling and integration ([`mod@resample`], [`series`])
 //! * Common grid of two inputs: the union of both sample times inside the overlap
 //!   [max start, min end]; spans that do not overlap over a positive time are
 //!   [`CompareError::NoOverlap`]. A caller may give its own grid instead.
@@ -92,9 +92,12 @@ pub mod convergence;
 pub mod deviation;
 mod error;
 pub mod events;
+pub mod figures;
+pub mod golden;
 pub mod kinematics;
 pub mod metrics;
 pub mod render;
+pub mod report;
 pub mod resample;
 pub mod series;
 
@@ -119,8 +122,8 @@ pub use metrics::{
     vector_nrmse,
 };
 pub use render::{
-    fmt_sig, render_audit, render_duration, render_impulses, render_load_peaks, render_peaks,
-    render_pulses, render_table,
+    fmt_sig, fmt_trim, render_audit, render_duration, render_impulses, render_load_peaks,
+    render_peaks, render_pulses, render_table,
 };
 pub use resample::{ResampledPair, common_grid, resample, resample_pair, sample_at, validate};
 pub use series::{Peak, Series, Value, difference, on_common_grid, union_grid};

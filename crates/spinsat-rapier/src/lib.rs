@@ -318,6 +318,56 @@ pub fn simulate_detailed(
     }
 }
 
+/// The free-flight baseline of `case` (SPEC §6): every IPS locked for the whole run, i.e.
+/// one rigid composite body in rapier (satellite + stowed IPS of the case's model, parry
+/// mass properties). Uses `dt_s`, `substeps` and `richardson` of the settings for both
+/// models (there is no stiff connection to resolve). Rows on the base grid; F_d, M_d are the
+/// lock loads.
+pub fn free_flight(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+) -> Result<Trajectory, ReferenceError> {
+    settings.validate()?;
+    check_case(scenario, case)?;
+    let outputs = case.base_output_times_s();
+    let ratio = settings.richardson_ratio as f64;
+    let dts: Vec<f64> = if settings.richardson {
+        vec![settings.dt_s * ratio, settings.dt_s]
+    } else {
+        vec![settings.dt_s]
+    };
+    let mut runs = Vec::new();
+    for &dt in &dts {
+        let run = match case.model {
+            ModelKind::Unfold => {
+                let mut model = UnfoldModel::new(scenario, case);
+                model.release_s = vec![f64::INFINITY; model.n];
+                unfold::run(&model, JointKind::Impulse, &outputs, dt, settings.substeps, &|_| {})?
+            }
+            ModelKind::Expand => {
+                let mut model = ExpandModel::new(scenario, case);
+                model.release_s = vec![f64::INFINITY; model.n];
+                expand::run(&model, case, &outputs, false, dt, 1, &|_| {})?
+            }
+        };
+        runs.push(run);
+    }
+    let samples = match runs.as_slice() {
+        [coarse, fine] => {
+            let mut samples = richardson::extrapolate(&fine.samples, &coarse.samples, ratio)?;
+            // e_spring is constant (every spring preloaded and locked).
+            for (s, f) in samples.iter_mut().zip(&fine.samples) {
+                s.e_spring_j = f.e_spring_j;
+            }
+            samples
+        }
+        [only] => only.samples.clone(),
+        _ => Vec::new(),
+    };
+    Ok(Trajectory { samples })
+}
+
 fn reference(samples: Vec<Sample>, run: &RunOutput, steps: u64) -> Reference {
     Reference {
         trajectory: Trajectory { samples },

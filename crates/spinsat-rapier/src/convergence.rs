@@ -1,0 +1,405 @@
+//! Convergence of the rapier reference with the step size: plain runs at several steps on
+//! one common output grid, their errors against a reference, the measured order, and the
+//! errors of Richardson pairs.
+//!
+//! Reference: model U — the Richardson extrapolation of the two finest runs (the measured
+//! first order makes it second order); model E — the finest run itself (Richardson is not
+//! valid across stop events whose instants move with the step, see the crate docs).
+//! Errors are time-weighted (trapezoid) over the case: NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖,
+//! e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as the accuracy bars are.
+
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use spinsat_scenario::{Case, ModelKind, Sample, Scenario};
+
+use crate::model::{ExpandModel, UnfoldModel};
+use crate::run::{Pulse, RunOutput};
+use crate::{
+    JointKind, ReferenceError, ReferenceSettings, expand, output_times, richardson, unfold,
+};
+
+/// Errors of one trajectory against the reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Errors {
+    /// RMS‖ω0 − ω0,ref‖ / RMS‖ω0,ref − ω0,ff‖ (the e_ω NRMSE).
+    pub e_omega_nrmse: f64,
+    /// RMS‖ω0 − ω0,ref‖, rad/s.
+    pub omega_rms_rad_s: f64,
+    /// NRMSE of F_d.
+    pub fd_nrmse: f64,
+    /// NRMSE of M_d.
+    pub md_nrmse: f64,
+    /// Model U: largest |α − α_ref| over rows and hinges, rad (0 for E).
+    pub alpha_max_rad: f64,
+    /// Model E: largest relative error of a pulse impulse (pulses matched per IPS in order).
+    pub impulse_max_rel: f64,
+    /// Model E: largest relative error of a pulse peak.
+    pub peak_max_rel: f64,
+    /// Model E: largest error of a tightening instant, s.
+    pub tightening_max_s: f64,
+}
+
+/// One plain run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConvergenceRow {
+    /// Step, s (model E: the base step; stop pulses use dt/pulse_refinement).
+    pub dt_s: f64,
+    /// rapier steps taken.
+    pub steps: u64,
+    /// Wall time of the run, s.
+    pub wall_s: f64,
+    /// Errors against the reference (all zero for the reference run itself).
+    pub errors: Errors,
+    /// Measured order of the e_ω error against the previous (coarser) row:
+    /// log(e_prev/e)/log(dt_prev/dt).
+    pub order: Option<f64>,
+}
+
+/// One Richardson pair (coarse, fine).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RichardsonRow {
+    /// Coarse step, s.
+    pub coarse_dt_s: f64,
+    /// Fine step, s.
+    pub fine_dt_s: f64,
+    /// Errors of the extrapolation against the reference.
+    pub errors: Errors,
+}
+
+/// Result of [`convergence_study`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConvergenceTable {
+    /// Case name.
+    pub case: String,
+    /// Model of the case.
+    pub model: ModelKind,
+    /// What the errors are measured against.
+    pub reference: String,
+    /// One row per step, coarsest first.
+    pub rows: Vec<ConvergenceRow>,
+    /// Richardson pairs of consecutive steps that are not the reference itself.
+    pub richardson: Vec<RichardsonRow>,
+}
+
+/// Convergence of `case` over the steps `dts` (at least two, any order), with the default
+/// settings otherwise (multibody joints, 1 substep, pulse refinement 10).
+pub fn convergence_study(
+    scenario: &Scenario,
+    case: &Case,
+    dts: &[f64],
+) -> Result<ConvergenceTable, ReferenceError> {
+    convergence_study_with(scenario, case, dts, &ReferenceSettings::default(), &|_| {})
+}
+
+/// [`convergence_study`] with explicit settings (joints, substeps, pulse refinement) and a
+/// progress callback (fraction done).
+pub fn convergence_study_with(
+    scenario: &Scenario,
+    case: &Case,
+    dts: &[f64],
+    settings: &ReferenceSettings,
+    progress: &dyn Fn(f64),
+) -> Result<ConvergenceTable, ReferenceError> {
+    if dts.len() < 2 {
+        return Err(ReferenceError::BadSettings {
+            field: "dts",
+            message: format!("need at least two step sizes, got {}", dts.len()),
+        });
+    }
+    let mut dts = dts.to_vec();
+    dts.sort_by(|a, b| b.total_cmp(a));
+    for w in dts.windows(2) {
+        if !(w[1] < w[0]) {
+            return Err(ReferenceError::BadSettings {
+                field: "dts",
+                message: format!("step sizes must differ, got {} twice", w[0]),
+            });
+        }
+    }
+    let mut checked = settings.clone();
+    for &dt in &dts {
+        checked.dt_s = dt;
+        checked.expand_dt_s = dt;
+        checked.richardson = false;
+        checked.expand_richardson = false;
+        checked.validate().map_err(|e| match e {
+            ReferenceError::BadSettings { message, .. } => ReferenceError::BadSettings {
+                field: "dts",
+                message,
+            },
+            other => other,
+        })?;
+    }
+    // Work ∝ 1/dt.
+    let work: Vec<f64> = dts.iter().map(|dt| 1.0 / dt).collect();
+    let total: f64 = work.iter().sum();
+    let mut done = 0.0;
+    let finest = *dts.last().unwrap_or(&dts[0]);
+    let mut runs: Vec<(RunOutput, f64)> = Vec::new();
+    match case.model {
+        ModelKind::Unfold => {
+            let model = UnfoldModel::new(scenario, case);
+            let outputs = output_times(case, &model.release_s, finest);
+            for (i, &dt) in dts.iter().enumerate() {
+                let t0 = Instant::now();
+                let w = work[i] / total;
+                let run = unfold::run(
+                    &model,
+                    settings.joints,
+                    &outputs,
+                    dt,
+                    settings.substeps,
+                    &|f| progress(done + w * f),
+                )?;
+                done += w;
+                runs.push((run, t0.elapsed().as_secs_f64()));
+            }
+            let ff = free_flight_unfold(&model, &outputs, finest, settings.substeps)?;
+            let n = runs.len();
+            let ratio = dts[n - 2] / dts[n - 1];
+            let reference =
+                richardson::extrapolate(&runs[n - 1].0.samples, &runs[n - 2].0.samples, ratio)?;
+            let rows = rows_from(&dts, &runs, &reference, &[], &ff);
+            let mut rich = Vec::new();
+            for i in 0..n.saturating_sub(2) {
+                let r = dts[i] / dts[i + 1];
+                let ex = richardson::extrapolate(&runs[i + 1].0.samples, &runs[i].0.samples, r)?;
+                rich.push(RichardsonRow {
+                    coarse_dt_s: dts[i],
+                    fine_dt_s: dts[i + 1],
+                    errors: errors(&ex, &reference, &ff, &[], &[]),
+                });
+            }
+            Ok(ConvergenceTable {
+                case: case.name.clone(),
+                model: case.model,
+                reference: format!(
+                    "Richardson extrapolation of the runs at {:e} s and {:e} s",
+                    dts[n - 2],
+                    dts[n - 1]
+                ),
+                rows,
+                richardson: rich,
+            })
+        }
+        ModelKind::Expand => {
+            let model = ExpandModel::new(scenario, case);
+            let refine = settings.expand_pulse_refinement;
+            let base = output_times(case, &model.release_s, finest);
+            // The finest run decides the grid (its event rows); the others land on it.
+            let n = dts.len();
+            let t0 = Instant::now();
+            let w = work[n - 1] / total;
+            let finest_run = expand::run(&model, case, &base, true, finest, refine, &|f| {
+                progress(w * f)
+            })?;
+            done += w;
+            let finest_wall = t0.elapsed().as_secs_f64();
+            let grid: Vec<f64> = finest_run.samples.iter().map(|s| s.t_s).collect();
+            for (i, &dt) in dts[..n - 1].iter().enumerate() {
+                let t0 = Instant::now();
+                let w = work[i] / total;
+                let run = expand::run(&model, case, &grid, false, dt, refine, &|f| {
+                    progress(done + w * f)
+                })?;
+                done += w;
+                runs.push((run, t0.elapsed().as_secs_f64()));
+            }
+            let reference = finest_run.samples.clone();
+            let ref_pulses = finest_run.pulses.clone();
+            runs.push((finest_run, finest_wall));
+            let ff = free_flight_expand(&model, case, &grid, finest, refine)?;
+            let rows = rows_from(&dts, &runs, &reference, &ref_pulses, &ff);
+            let mut rich = Vec::new();
+            for i in 0..n.saturating_sub(2) {
+                let r = dts[i] / dts[i + 1];
+                let mut ex =
+                    richardson::extrapolate(&runs[i + 1].0.samples, &runs[i].0.samples, r)?;
+                for (s, flags) in ex.iter_mut().zip(&runs[i + 1].0.flags) {
+                    let (fd, md, e) = expand::loads(&model, &s.bodies, flags);
+                    s.fd_n = fd;
+                    s.md_n_m = md;
+                    s.e_spring_j = e;
+                }
+                let pulses = extrapolate_pulses(&runs[i + 1].0.pulses, &runs[i].0.pulses, r);
+                rich.push(RichardsonRow {
+                    coarse_dt_s: dts[i],
+                    fine_dt_s: dts[i + 1],
+                    errors: errors(&ex, &reference, &ff, &pulses, &ref_pulses),
+                });
+            }
+            Ok(ConvergenceTable {
+                case: case.name.clone(),
+                model: case.model,
+                reference: format!(
+                    "the finest run, {finest:e} s (pulses at {:e} s)",
+                    finest / refine as f64
+                ),
+                rows,
+                richardson: rich,
+            })
+        }
+    }
+}
+
+fn rows_from(
+    dts: &[f64],
+    runs: &[(RunOutput, f64)],
+    reference: &[Sample],
+    ref_pulses: &[Pulse],
+    ff: &[Sample],
+) -> Vec<ConvergenceRow> {
+    let mut rows: Vec<ConvergenceRow> = Vec::new();
+    for (i, (run, wall)) in runs.iter().enumerate() {
+        let e = errors(&run.samples, reference, ff, &run.pulses, ref_pulses);
+        let order = rows.last().and_then(|prev| {
+            let (a, b) = (prev.errors.e_omega_nrmse, e.e_omega_nrmse);
+            (a > 0.0 && b > 0.0).then(|| (a / b).ln() / (dts[i - 1] / dts[i]).ln())
+        });
+        rows.push(ConvergenceRow {
+            dt_s: dts[i],
+            steps: run.steps,
+            wall_s: *wall,
+            errors: e,
+            order,
+        });
+    }
+    rows
+}
+
+/// Pulses extrapolated pairwise when both runs have the same pulses (same IPS order).
+fn extrapolate_pulses(fine: &[Pulse], coarse: &[Pulse], r: f64) -> Vec<Pulse> {
+    if fine.len() != coarse.len() || fine.iter().zip(coarse).any(|(f, c)| f.ips != c.ips) {
+        return fine.to_vec();
+    }
+    let ex = |f: f64, c: f64| (r * f - c) / (r - 1.0);
+    fine.iter()
+        .zip(coarse)
+        .map(|(f, c)| Pulse {
+            t_start_s: ex(f.t_start_s, c.t_start_s),
+            t_end_s: ex(f.t_end_s, c.t_end_s),
+            impulse_n_s: ex(f.impulse_n_s, c.impulse_n_s),
+            peak_n: ex(f.peak_n, c.peak_n),
+            ips: f.ips,
+        })
+        .collect()
+}
+
+/// Time-weighted (trapezoid) mean of `f` over the rows.
+pub(crate) fn time_mean(t: &[f64], f: &[f64]) -> f64 {
+    if t.len() < 2 {
+        return f.first().copied().unwrap_or(0.0);
+    }
+    let mut acc = 0.0;
+    for i in 0..t.len() - 1 {
+        acc += 0.5 * (f[i] + f[i + 1]) * (t[i + 1] - t[i]);
+    }
+    acc / (t[t.len() - 1] - t[0])
+}
+
+fn rms_of(t: &[f64], v: impl Iterator<Item = Vector3<f64>>) -> f64 {
+    let sq: Vec<f64> = v.map(|x| x.norm_squared()).collect();
+    time_mean(t, &sq).sqrt()
+}
+
+fn nrmse(t: &[f64], a: &[Vector3<f64>], r: &[Vector3<f64>]) -> f64 {
+    let num = rms_of(t, a.iter().zip(r).map(|(a, r)| a - r));
+    let den = rms_of(t, r.iter().copied());
+    if den > 0.0 { num / den } else { num }
+}
+
+pub(crate) fn errors(
+    x: &[Sample],
+    reference: &[Sample],
+    ff: &[Sample],
+    pulses: &[Pulse],
+    ref_pulses: &[Pulse],
+) -> Errors {
+    let t: Vec<f64> = reference.iter().map(|s| s.t_s).collect();
+    let w = |s: &[Sample]| -> Vec<Vector3<f64>> { s.iter().map(|s| s.bodies[0].w_rad_s).collect() };
+    let (wx, wr, wf) = (w(x), w(reference), w(ff));
+    let e_omega_ref: Vec<Vector3<f64>> = wr.iter().zip(&wf).map(|(r, f)| r - f).collect();
+    let omega_rms_rad_s = rms_of(&t, wx.iter().zip(&wr).map(|(a, b)| a - b));
+    let denom = rms_of(&t, e_omega_ref.iter().copied());
+    let fd = |s: &[Sample]| -> Vec<Vector3<f64>> { s.iter().map(|s| s.fd_n).collect() };
+    let md = |s: &[Sample]| -> Vec<Vector3<f64>> { s.iter().map(|s| s.md_n_m).collect() };
+    let alpha_max_rad = x
+        .iter()
+        .zip(reference)
+        .flat_map(|(a, r)| {
+            a.hinges
+                .iter()
+                .zip(&r.hinges)
+                .map(|(a, r)| (a.alpha_rad - r.alpha_rad).abs())
+        })
+        .fold(0.0, f64::max);
+    let mut impulse_max_rel: f64 = 0.0;
+    let mut peak_max_rel: f64 = 0.0;
+    let mut tightening_max_s: f64 = 0.0;
+    let n_ips = reference.first().map_or(0, |s| s.bodies.len() - 1);
+    for k in 1..=n_ips {
+        let a = pulses.iter().filter(|p| p.ips == k);
+        let b = ref_pulses.iter().filter(|p| p.ips == k);
+        for (p, q) in a.zip(b) {
+            impulse_max_rel =
+                impulse_max_rel.max(((p.impulse_n_s - q.impulse_n_s) / q.impulse_n_s).abs());
+            peak_max_rel = peak_max_rel.max(((p.peak_n - q.peak_n) / q.peak_n).abs());
+            tightening_max_s = tightening_max_s.max((p.t_start_s - q.t_start_s).abs());
+        }
+        let (na, nb) = (
+            pulses.iter().filter(|p| p.ips == k).count(),
+            ref_pulses.iter().filter(|p| p.ips == k).count(),
+        );
+        if na != nb {
+            impulse_max_rel = f64::INFINITY;
+        }
+    }
+    Errors {
+        e_omega_nrmse: if denom > 0.0 {
+            omega_rms_rad_s / denom
+        } else {
+            omega_rms_rad_s
+        },
+        omega_rms_rad_s,
+        fd_nrmse: nrmse(&t, &fd(x), &fd(reference)),
+        md_nrmse: nrmse(&t, &md(x), &md(reference)),
+        alpha_max_rad,
+        impulse_max_rel,
+        peak_max_rel,
+        tightening_max_s,
+    }
+}
+
+/// Free flight of model U (every pack locked for the whole run: one rigid composite).
+fn free_flight_unfold(
+    model: &UnfoldModel,
+    outputs: &[f64],
+    dt_s: f64,
+    substeps: usize,
+) -> Result<Vec<Sample>, ReferenceError> {
+    let mut locked = model.clone();
+    locked.release_s = vec![f64::INFINITY; model.n];
+    Ok(unfold::run(
+        &locked,
+        JointKind::Impulse,
+        outputs,
+        dt_s,
+        substeps,
+        &|_| {},
+    )?
+    .samples)
+}
+
+/// Free flight of model E.
+fn free_flight_expand(
+    model: &ExpandModel,
+    case: &Case,
+    outputs: &[f64],
+    dt_s: f64,
+    refine: usize,
+) -> Result<Vec<Sample>, ReferenceError> {
+    let mut locked = model.clone();
+    locked.release_s = vec![f64::INFINITY; model.n];
+    Ok(expand::run(&locked, case, outputs, false, dt_s, refine, &|_| {})?.samples)
+}

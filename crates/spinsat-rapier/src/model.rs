@@ -1,0 +1,383 @@
+//! The scenario's parameters turned into rigid bodies: mass properties from parry shapes,
+//! attachment points, spring and stop coefficients. Only *parameters* are read from the
+//! scenario (masses, dimensions, geometry points, coefficients, times); every mass property
+//! is computed here from parry3d-f64 shapes, independently of `spinsat_scenario::mass`.
+
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3};
+use parry3d_f64::mass_properties::MassProperties;
+use parry3d_f64::shape::{Ball, Cuboid, Cylinder, Shape};
+use rapier3d_f64::prelude::{Pose, Rotation};
+use spinsat_scenario::{Case, IpsShape, Scenario};
+
+use crate::ReferenceError;
+use crate::convert::{m_from, m_to, v_from, v_to};
+
+/// Relative thickness t/R_s of the two-ball thin shell: inertia error (5/12)(t/R)² ≈ 4e-11,
+/// rounding of the difference of the two balls ≈ 1e-16·R/t ≈ 5e-12.
+const SHELL_RELATIVE_THICKNESS: f64 = 1e-5;
+
+/// Mass, centre of mass and central inertia of a body in its own frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Inertial {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Centre of mass in the body frame, m.
+    pub com_m: Vector3<f64>,
+    /// Inertia about the centre of mass, in the body frame, kg·m².
+    pub inertia_kg_m2: Matrix3<f64>,
+}
+
+impl Inertial {
+    fn from_parry(mp: &MassProperties) -> Inertial {
+        Inertial {
+            mass_kg: mp.mass(),
+            com_m: v_from(mp.local_com),
+            inertia_kg_m2: symmetrize(&m_from(&mp.reconstruct_inertia_matrix())),
+        }
+    }
+
+    /// parry mass properties of this body (rapier's `additional_mass_properties`).
+    pub fn to_parry(self) -> MassProperties {
+        MassProperties::with_inertia_matrix(
+            v_to(&self.com_m),
+            self.mass_kg,
+            m_to(&self.inertia_kg_m2),
+        )
+    }
+
+    /// The same body placed at `offset_m` with attitude `rot` in a parent frame.
+    pub fn placed(&self, offset_m: &Vector3<f64>, rot: &UnitQuaternion<f64>) -> Inertial {
+        let r = rot.to_rotation_matrix();
+        Inertial {
+            mass_kg: self.mass_kg,
+            com_m: offset_m + r * self.com_m,
+            inertia_kg_m2: symmetrize(&(r.matrix() * self.inertia_kg_m2 * r.matrix().transpose())),
+        }
+    }
+
+    /// Composite of several bodies given in one frame (parallel-axis theorem).
+    pub fn composite(parts: &[Inertial]) -> Inertial {
+        let mass_kg: f64 = parts.iter().map(|p| p.mass_kg).sum();
+        let com_m = parts
+            .iter()
+            .map(|p| p.com_m * p.mass_kg)
+            .sum::<Vector3<f64>>()
+            / mass_kg;
+        let mut inertia_kg_m2 = Matrix3::zeros();
+        for p in parts {
+            let d = p.com_m - com_m;
+            inertia_kg_m2 += p.inertia_kg_m2
+                + p.mass_kg * (Matrix3::identity() * d.norm_squared() - d * d.transpose());
+        }
+        Inertial {
+            mass_kg,
+            com_m,
+            inertia_kg_m2: symmetrize(&inertia_kg_m2),
+        }
+    }
+}
+
+fn symmetrize(m: &Matrix3<f64>) -> Matrix3<f64> {
+    (m + m.transpose()) * 0.5
+}
+
+/// The satellite: a parry `Cylinder` (built along its local y) rotated so that its axis is
+/// B0's x. A fixture that gives its own inertia tensor (detected as differing from the solid
+/// cylinder) overrides the cylinder's.
+fn satellite_inertial(scenario: &Scenario) -> Inertial {
+    let s = &scenario.satellite;
+    let volume_m3 = std::f64::consts::PI * s.radius_m.powi(2) * s.height_m;
+    let cylinder = Cylinder::new(0.5 * s.height_m, s.radius_m);
+    let y_to_x = Pose::from_rotation(Rotation::from_rotation_z(-FRAC_PI_2));
+    let mp = cylinder
+        .mass_properties(s.mass_kg / volume_m3)
+        .transform_by(&y_to_x);
+    let mut body = Inertial::from_parry(&mp);
+    body.com_m = Vector3::zeros();
+    let given = &s.inertia_kg_m2;
+    let scale = given.abs().max();
+    if (given - body.inertia_kg_m2).abs().max() > 1e-9 * scale {
+        body.inertia_kg_m2 = symmetrize(given);
+    }
+    body
+}
+
+/// Model U pack k: a parry `Cuboid` 0.8 (x) × 0.5 (lever) × 0.05 m whose local y, z are
+/// turned onto e_k, t_k (Bk at α = 0).
+fn pack_inertial(scenario: &Scenario, k: usize) -> Inertial {
+    let u = &scenario.unfold;
+    let half = Vector3::new(u.pack_length_m, u.pack_width_m, u.pack_thickness_m) * 0.5;
+    let volume_m3 = u.pack_length_m * u.pack_width_m * u.pack_thickness_m;
+    let mp = Cuboid::new(v_to(&half)).mass_properties(scenario.ips.mass_kg / volume_m3);
+    let mut body =
+        Inertial::from_parry(&mp).placed(&Vector3::zeros(), &scenario.ips.azimuth_rotation(k));
+    body.com_m = Vector3::zeros();
+    body
+}
+
+/// Model E sphere: a thin shell as the difference of two parry `Ball`s whose radii straddle
+/// R_s (error (5/12)(t/R_s)²), or a solid `Ball`.
+fn sphere_inertial(scenario: &Scenario) -> Inertial {
+    let m = scenario.ips.mass_kg;
+    let r = scenario.expand.sphere_radius_m;
+    let ball_volume = |radius: f64| 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+    let mp = match scenario.expand.shape {
+        IpsShape::SolidSphere => Ball::new(r).mass_properties(m / ball_volume(r)),
+        IpsShape::ThinShell => {
+            let half_t = 0.5 * SHELL_RELATIVE_THICKNESS * r;
+            let (outer, inner) = (r + half_t, r - half_t);
+            let density = m / (ball_volume(outer) - ball_volume(inner));
+            Ball::new(outer).mass_properties(density) - Ball::new(inner).mass_properties(density)
+        }
+    };
+    let mut body = Inertial::from_parry(&mp);
+    body.com_m = Vector3::zeros();
+    body
+}
+
+/// Everything model U needs, in SI units and B0 / Bk components.
+#[derive(Clone, Debug)]
+pub(crate) struct UnfoldModel {
+    pub n: usize,
+    pub satellite: Inertial,
+    pub packs: Vec<Inertial>,
+    /// Hinge points P_k in B0, m.
+    pub hinge_m: Vec<Vector3<f64>>,
+    /// Levers c_k from the hinge to the pack CoM, in Bk, m.
+    pub lever_m: Vec<Vector3<f64>>,
+    /// Pack inertia about its hinge line, kg·m².
+    pub hinge_inertia_kg_m2: Vec<f64>,
+    /// Hinge spring k = I_h·K, N·m/rad.
+    pub spring_n_m_per_rad: Vec<f64>,
+    /// Hinge damper c = I_h·Ξ, N·m·s/rad.
+    pub damper_n_m_s_per_rad: Vec<f64>,
+    /// Stowed angle α0, rad.
+    pub alpha0_rad: f64,
+    /// Release times t_k, s.
+    pub release_s: Vec<f64>,
+    pub initial: InitialState,
+}
+
+/// Initial state of the satellite (and of the co-rotating stowed IPS).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct InitialState {
+    pub r_m: Vector3<f64>,
+    pub v_m_s: Vector3<f64>,
+    pub q: UnitQuaternion<f64>,
+    /// ω0 in B0, rad/s.
+    pub w_rad_s: Vector3<f64>,
+}
+
+impl UnfoldModel {
+    pub fn new(scenario: &Scenario, case: &Case) -> UnfoldModel {
+        let n = scenario.ips.count;
+        let u = &scenario.unfold;
+        let packs: Vec<Inertial> = (0..n).map(|k| pack_inertial(scenario, k)).collect();
+        let lever_m: Vec<Vector3<f64>> = (0..n)
+            .map(|k| scenario.ips.radial(k) * u.com_lever_m)
+            .collect();
+        let hinge_inertia_kg_m2: Vec<f64> = (0..n)
+            .map(|k| {
+                let c = lever_m[k];
+                let about_hinge = packs[k].inertia_kg_m2
+                    + packs[k].mass_kg
+                        * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
+                about_hinge[(0, 0)]
+            })
+            .collect();
+        UnfoldModel {
+            n,
+            satellite: satellite_inertial(scenario),
+            hinge_m: (0..n)
+                .map(|k| scenario.ips.radial(k) * u.hinge_radius_m)
+                .collect(),
+            spring_n_m_per_rad: hinge_inertia_kg_m2
+                .iter()
+                .map(|i| i * u.stiffness_per_s2)
+                .collect(),
+            damper_n_m_s_per_rad: hinge_inertia_kg_m2
+                .iter()
+                .map(|i| i * u.damping_per_s)
+                .collect(),
+            hinge_inertia_kg_m2,
+            packs,
+            lever_m,
+            alpha0_rad: u.stowed_angle_rad,
+            release_s: case.release_times_s(n),
+            initial: InitialState::new(scenario),
+        }
+    }
+
+    /// Relative attitude δq(α) of a pack: rotation about x by α.
+    pub fn relative_attitude(alpha_rad: f64) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha_rad)
+    }
+
+    /// Pack CoM in B0 at hinge angle α: P_k + δR(α)·c_k.
+    pub fn pack_com_m(&self, k: usize, alpha_rad: f64) -> Vector3<f64> {
+        self.hinge_m[k] + Self::relative_attitude(alpha_rad) * self.lever_m[k]
+    }
+
+    /// The satellite with the packs `locked` rigidly attached at the stowed angle, in B0.
+    pub fn composite(&self, locked: &[bool]) -> Inertial {
+        let mut parts = vec![self.satellite];
+        for k in (0..self.n).filter(|&k| locked[k]) {
+            let q = Self::relative_attitude(self.alpha0_rad);
+            parts.push(self.packs[k].placed(&self.pack_com_m(k, self.alpha0_rad), &q));
+        }
+        Inertial::composite(&parts)
+    }
+
+    /// Spring potential Σ ½ k α² (locked packs included, at α0), J.
+    pub fn spring_energy_j(&self, alpha_rad: &[f64]) -> f64 {
+        alpha_rad
+            .iter()
+            .zip(&self.spring_n_m_per_rad)
+            .map(|(a, k)| 0.5 * k * a * a)
+            .sum()
+    }
+}
+
+impl InitialState {
+    fn new(scenario: &Scenario) -> InitialState {
+        let s = &scenario.satellite;
+        InitialState {
+            r_m: s.position_m,
+            v_m_s: s.velocity_m_s,
+            q: s.attitude(),
+            w_rad_s: s.omega0_rad_s,
+        }
+    }
+}
+
+/// Everything model E needs.
+#[derive(Clone, Debug)]
+pub(crate) struct ExpandModel {
+    pub n: usize,
+    pub satellite: Inertial,
+    pub sphere: Inertial,
+    /// Stowed CoM of IPS k in B0, m (attitude B0).
+    pub stowed_m: Vec<Vector3<f64>>,
+    /// Spring anchors ξ_k in B0, m.
+    pub anchor_m: Vec<Vector3<f64>>,
+    /// Stop tie points a_k in B0, m.
+    pub tie_m: Vec<Vector3<f64>>,
+    /// Taut tie length L_max, m.
+    pub tie_length_m: f64,
+    /// 6×6 stiffness on [Δ; θ].
+    pub stiffness: Matrix6<f64>,
+    /// 6×6 damping on [Δ̇; ω_rel].
+    pub damping: Matrix6<f64>,
+    /// Stop stiffness, N/m.
+    pub stop_k_n_per_m: f64,
+    /// Stop damping, N·s/m.
+    pub stop_c_n_s_per_m: f64,
+    /// Release times t_k, s.
+    pub release_s: Vec<f64>,
+    pub initial: InitialState,
+}
+
+impl ExpandModel {
+    pub fn new(scenario: &Scenario, case: &Case) -> ExpandModel {
+        let n = scenario.ips.count;
+        let e = &scenario.expand;
+        ExpandModel {
+            n,
+            satellite: satellite_inertial(scenario),
+            sphere: sphere_inertial(scenario),
+            stowed_m: (0..n)
+                .map(|k| scenario.ips.radial(k) * e.stowed_radius_m)
+                .collect(),
+            anchor_m: (0..n)
+                .map(|k| scenario.ips.radial(k) * e.anchor_radius_m)
+                .collect(),
+            tie_m: (0..n)
+                .map(|k| scenario.ips.radial(k) * e.tie_radius_m)
+                .collect(),
+            tie_length_m: e.tie_length_m,
+            stiffness: e.stiffness,
+            damping: e.damping,
+            stop_k_n_per_m: e.stop_stiffness_n_per_m,
+            stop_c_n_s_per_m: e.stop_damping_n_s_per_m,
+            release_s: case.release_times_s(n),
+            initial: InitialState::new(scenario),
+        }
+    }
+
+    /// The satellite with the IPS `locked` rigidly attached at their stowed pose, in B0.
+    pub fn composite(&self, locked: &[bool]) -> Inertial {
+        let mut parts = vec![self.satellite];
+        for k in (0..self.n).filter(|&k| locked[k]) {
+            parts.push(
+                self.sphere
+                    .placed(&self.stowed_m[k], &UnitQuaternion::identity()),
+            );
+        }
+        Inertial::composite(&parts)
+    }
+
+    /// How long a stop pulse is stepped finely after its tightening (unless it slackens
+    /// first): 10 of the tie transient's slowest time constants (e⁻¹⁰ of it is left) —
+    /// 1/(ζω_n) when underdamped or critical, 1/(ω_n(ζ − √(ζ² − 1))) when overdamped —
+    /// or 10 periods when the stop is undamped.
+    pub fn stop_pulse_window_s(&self) -> f64 {
+        let mu = self.reduced_mass_kg();
+        let (k, c) = (self.stop_k_n_per_m, self.stop_c_n_s_per_m);
+        if k <= 0.0 {
+            return 0.0;
+        }
+        let wn = (k / mu).sqrt();
+        let zeta = c / (2.0 * (k * mu).sqrt());
+        let tau = if zeta <= 0.0 {
+            std::f64::consts::TAU / wn
+        } else if zeta <= 1.0 {
+            1.0 / (zeta * wn)
+        } else {
+            1.0 / (wn * (zeta - (zeta * zeta - 1.0).sqrt()))
+        };
+        10.0 * tau
+    }
+
+    /// Reduced mass of an IPS and the satellite, kg.
+    pub fn reduced_mass_kg(&self) -> f64 {
+        1.0 / (1.0 / self.sphere.mass_kg + 1.0 / self.satellite.mass_kg)
+    }
+
+    /// Largest stable step of the explicit stop: the tie is a damped oscillator of the
+    /// reduced mass μ (IPS and satellite), ω_n = √(k/μ), ζ = c/(2√(kμ)); symplectic Euler
+    /// (rapier's integrator, forces held over the step) is stable for
+    /// ω_n·h < 2(√(ζ² + 1) − ζ) and ζ·ω_n·h < 1.
+    pub fn stop_stable_step_s(&self) -> f64 {
+        let mu = self.reduced_mass_kg();
+        let (k, c) = (self.stop_k_n_per_m, self.stop_c_n_s_per_m);
+        if k <= 0.0 && c <= 0.0 {
+            return f64::INFINITY;
+        }
+        let wn = (k / mu).sqrt();
+        let zeta = if k > 0.0 {
+            c / (2.0 * (k * mu).sqrt())
+        } else {
+            f64::INFINITY
+        };
+        let by_k = if k > 0.0 {
+            2.0 * ((zeta * zeta + 1.0).sqrt() - zeta) / wn
+        } else {
+            f64::INFINITY
+        };
+        let by_c = if c > 0.0 { 2.0 * mu / c } else { f64::INFINITY };
+        by_k.min(by_c)
+    }
+}
+
+/// Validate that the scenario's geometry can be built (no panics on user input).
+pub(crate) fn check_finite(name: &str, x: f64) -> Result<(), ReferenceError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ReferenceError::BadScenario {
+            message: format!("{name} is {x}"),
+        })
+    }
+}

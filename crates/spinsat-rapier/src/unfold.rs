@@ -1,0 +1,505 @@
+//! Model U in rapier: the satellite and n cuboid packs on revolute hinges about x through
+//! P_k, hinge torque −I_h(Kα + Ξα̇), packs locked at α0 until their release.
+//!
+//! * [`JointKind::Multibody`]: one reduced-coordinate multibody (free root = satellite, one
+//!   revolute link per pack). The hinge spring is the multibody's passive joint spring on
+//!   AngX (k = I_h·K, rest 0) and the damper its per-DoF damping (c = I_h·Ξ), both
+//!   integrated implicitly; the default damping 0.1 of every angular DoF (root spin included)
+//!   is zeroed. A locked pack is a *kinematic* joint whose velocity stays 0 — an exact lock
+//!   (its row is removed from the mass matrix); release clears the kinematic flag, which is
+//!   release with zero relative velocity. (A joint motor would panic next to a kinematic DoF
+//!   in rapier 0.36, hence the passive spring.)
+//! * [`JointKind::Impulse`]: maximal coordinates. Until its release a pack is part of the
+//!   satellite's rigid body (its parry mass properties added at the stowed pose — an exact
+//!   lock); at release it becomes a body of its own with the co-rotating velocity, joined by a
+//!   revolute impulse joint with a `ForceBased` position motor (target 0, k = I_h·K,
+//!   c = I_h·Ξ).
+//!
+//! [`JointKind::Multibody`]: crate::JointKind::Multibody
+//! [`JointKind::Impulse`]: crate::JointKind::Impulse
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::{
+    GenericJointBuilder, JointAxesMask, JointAxis, MotorModel, MultibodyIndex, PhysicsWorld, Pose,
+    RigidBodyBuilder, RigidBodyHandle, Vector,
+};
+use spinsat_scenario::{BodyState, HingeState, Sample};
+
+use crate::ReferenceError;
+use crate::convert::{pose, q_from, uq_from, v_from, v_to};
+use crate::model::{Inertial, UnfoldModel};
+use crate::run::{RowFlags, RunOutput, body_state, check_states, unit};
+use crate::schedule::Clock;
+
+/// A model-U world that can be stepped.
+trait UnfoldSim {
+    /// Unlock pack k (zero relative velocity).
+    fn release(&mut self, k: usize) -> Result<(), ReferenceError>;
+    /// Body states now: satellite, then packs.
+    fn bodies(&self) -> Vec<BodyState>;
+    /// One rapier step of length `h_s`.
+    fn step(&mut self, h_s: f64);
+}
+
+fn new_world(dt_s: f64, substeps: usize) -> PhysicsWorld {
+    let mut world = PhysicsWorld::default();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = dt_s;
+    world.integration_parameters.num_solver_iterations = substeps;
+    world
+}
+
+fn dynamic_body(r_m: &Vector3<f64>, q: &UnitQuaternion<f64>, body: &Inertial) -> RigidBodyBuilder {
+    RigidBodyBuilder::dynamic()
+        .pose(pose(r_m, q))
+        .additional_mass_properties(body.to_parry())
+        .can_sleep(false)
+        .gyroscopic_forces_enabled(true)
+}
+
+// ----------------------------------------------------------------------------------------
+// Reduced coordinates.
+// ----------------------------------------------------------------------------------------
+
+struct MultibodySim {
+    world: PhysicsWorld,
+    sat: RigidBodyHandle,
+    packs: Vec<RigidBodyHandle>,
+    multibody: MultibodyIndex,
+    links: Vec<usize>,
+}
+
+/// Root DoFs of the free satellite: [v; ω] in N.
+const ROOT_DOFS: usize = 6;
+/// Index of AngX in a joint's spatial layout.
+const ANG_X: usize = 3;
+
+impl MultibodySim {
+    fn new(
+        model: &UnfoldModel,
+        dt_s: f64,
+        substeps: usize,
+    ) -> Result<MultibodySim, ReferenceError> {
+        let mut world = new_world(dt_s, substeps);
+        let init = model.initial;
+        let sat = world
+            .bodies
+            .insert(dynamic_body(&init.r_m, &init.q, &model.satellite));
+        let q_stowed = init.q * UnfoldModel::relative_attitude(model.alpha0_rad);
+        let mut packs = Vec::with_capacity(model.n);
+        for k in 0..model.n {
+            let r = init.r_m + init.q * model.pack_com_m(k, model.alpha0_rad);
+            let pack = world
+                .bodies
+                .insert(dynamic_body(&r, &q_stowed, &model.packs[k]));
+            // Frame 1 on the satellite at P_k, frame 2 on the pack at the hinge (−c_k from its
+            // CoM), both unrotated: the joint coordinate about x is the hinge angle α.
+            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(Pose::from_translation(v_to(&model.hinge_m[k])))
+                .local_frame2(Pose::from_translation(v_to(&(-model.lever_m[k]))))
+                .build();
+            world
+                .multibody_joints
+                .insert_kinematic(sat, pack, joint, true)
+                .ok_or_else(|| internal("rapier refused the hinge of a pack"))?;
+            packs.push(pack);
+        }
+        let root = *world
+            .multibody_joints
+            .rigid_body_link(sat)
+            .ok_or_else(|| internal("the satellite is not in the multibody"))?;
+        let links = packs
+            .iter()
+            .map(|p| world.multibody_joints.rigid_body_link(*p).map(|l| l.id))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| internal("a pack is not in the multibody"))?;
+        let mb = world
+            .multibody_joints
+            .get_multibody_mut(root.multibody)
+            .ok_or_else(|| internal("no multibody"))?;
+        if mb.ndofs() != ROOT_DOFS + model.n {
+            return Err(internal("unexpected number of multibody DoFs"));
+        }
+        // The default damping 0.1 on every angular DoF (the free root's spin included) is not
+        // physics: zero it, then put the hinge dampers on the hinge DoFs.
+        mb.damping_mut().fill(0.0);
+        let mut displacement = vec![0.0; mb.ndofs()];
+        for k in 0..model.n {
+            let link = mb
+                .link_mut(links[k])
+                .ok_or_else(|| internal("missing link"))?;
+            link.joint
+                .set_spring(ANG_X, model.spring_n_m_per_rad[k], 0.0);
+            mb.damping_mut()[ROOT_DOFS + k] = model.damper_n_m_s_per_rad[k];
+            displacement[ROOT_DOFS + k] = model.alpha0_rad;
+        }
+        // Check the DoF layout (root, then one DoF per pack in insertion order).
+        for k in 0..model.n {
+            mb.generalized_velocity_mut().fill(0.0);
+            mb.generalized_velocity_mut()[ROOT_DOFS + k] = 1.0;
+            let link = mb.link(links[k]).ok_or_else(|| internal("missing link"))?;
+            if mb.joint_velocity(link).len() != 1 || mb.joint_velocity(link)[0] != 1.0 {
+                return Err(internal("unexpected multibody DoF layout"));
+            }
+        }
+        mb.apply_displacements(&displacement);
+        let w_n = init.q * init.w_rad_s;
+        {
+            let mut gv = mb.generalized_velocity_mut();
+            gv.fill(0.0);
+            for i in 0..3 {
+                gv[i] = init.v_m_s[i];
+                gv[3 + i] = w_n[i];
+            }
+        }
+        mb.forward_kinematics(&world.bodies, true);
+        mb.update_rigid_bodies(&mut world.bodies, true);
+        Ok(MultibodySim {
+            world,
+            sat,
+            packs,
+            multibody: root.multibody,
+            links,
+        })
+    }
+
+    fn generalized_velocity(&self) -> Vec<f64> {
+        self.world.multibody_joints[self.multibody]
+            .generalized_velocity()
+            .iter()
+            .copied()
+            .collect()
+    }
+}
+
+impl UnfoldSim for MultibodySim {
+    fn release(&mut self, k: usize) -> Result<(), ReferenceError> {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .ok_or_else(|| internal("no multibody"))?;
+        let link = mb
+            .link_mut(self.links[k])
+            .ok_or_else(|| internal("missing link"))?;
+        link.joint.kinematic = false;
+        Ok(())
+    }
+
+    fn bodies(&self) -> Vec<BodyState> {
+        // Link velocities stored in the rigid bodies are one substep stale after a step: use
+        // the generalized velocity and the body Jacobians (current after the last forward
+        // kinematics) instead.
+        let mb = &self.world.multibody_joints[self.multibody];
+        let gv = self.generalized_velocity();
+        let rb = &self.world.bodies[self.sat];
+        let q0 = uq_from(*rb.rotation());
+        let w0_n = Vector3::new(gv[3], gv[4], gv[5]);
+        let mut out = vec![body_state(
+            v_from(rb.translation()),
+            Vector3::new(gv[0], gv[1], gv[2]),
+            q_from(*rb.rotation()),
+            q0.inverse() * w0_n,
+        )];
+        for (k, &pack) in self.packs.iter().enumerate() {
+            let j = mb.body_jacobian(self.links[k]);
+            let mut vel = [0.0; 6];
+            for (row, v) in vel.iter_mut().enumerate() {
+                *v = (0..gv.len()).map(|c| j[(row, c)] * gv[c]).sum();
+            }
+            let rb = &self.world.bodies[pack];
+            let qk = uq_from(*rb.rotation());
+            out.push(body_state(
+                v_from(rb.translation()),
+                Vector3::new(vel[0], vel[1], vel[2]),
+                q_from(*rb.rotation()),
+                qk.inverse() * Vector3::new(vel[3], vel[4], vel[5]),
+            ));
+        }
+        out
+    }
+
+    fn step(&mut self, h_s: f64) {
+        self.world.integration_parameters.dt = h_s;
+        self.world.step();
+    }
+}
+
+// ----------------------------------------------------------------------------------------
+// Maximal coordinates.
+// ----------------------------------------------------------------------------------------
+
+struct ImpulseSim<'m> {
+    model: &'m UnfoldModel,
+    world: PhysicsWorld,
+    sat: RigidBodyHandle,
+    packs: Vec<Option<RigidBodyHandle>>,
+    locked: Vec<bool>,
+    /// Current composite (satellite + locked packs) in B0.
+    composite: Inertial,
+}
+
+impl<'m> ImpulseSim<'m> {
+    fn new(model: &'m UnfoldModel, dt_s: f64, substeps: usize) -> ImpulseSim<'m> {
+        let mut world = new_world(dt_s, substeps);
+        let init = model.initial;
+        let locked = vec![true; model.n];
+        let composite = model.composite(&locked);
+        let w_n = init.q * init.w_rad_s;
+        let com_n = init.q * composite.com_m;
+        let sat = world.bodies.insert(
+            dynamic_body(&init.r_m, &init.q, &composite)
+                .linvel(v_to(&(init.v_m_s + w_n.cross(&com_n))))
+                .angvel(v_to(&w_n)),
+        );
+        ImpulseSim {
+            model,
+            world,
+            sat,
+            packs: vec![None; model.n],
+            locked,
+            composite,
+        }
+    }
+}
+
+impl UnfoldSim for ImpulseSim<'_> {
+    fn release(&mut self, k: usize) -> Result<(), ReferenceError> {
+        if !self.locked[k] {
+            return Ok(());
+        }
+        let model = self.model;
+        let rb = &self.world.bodies[self.sat];
+        let r0 = v_from(rb.translation());
+        let q0 = uq_from(*rb.rotation());
+        let v_com = v_from(rb.linvel());
+        let w_n = v_from(rb.angvel());
+        let com_old = r0 + q0 * self.composite.com_m;
+        self.locked[k] = false;
+        self.composite = model.composite(&self.locked);
+        let com_new = r0 + q0 * self.composite.com_m;
+        let r_k = r0 + q0 * model.pack_com_m(k, model.alpha0_rad);
+        let q_k = q0 * UnfoldModel::relative_attitude(model.alpha0_rad);
+        let rb = &mut self.world.bodies[self.sat];
+        rb.set_additional_mass_properties(self.composite.to_parry(), true);
+        rb.recompute_mass_properties_from_colliders(&self.world.colliders);
+        rb.set_linvel(v_to(&(v_com + w_n.cross(&(com_new - com_old)))), true);
+        let pack = self.world.bodies.insert(
+            dynamic_body(&r_k, &q_k, &model.packs[k])
+                .linvel(v_to(&(v_com + w_n.cross(&(r_k - com_old)))))
+                .angvel(v_to(&w_n)),
+        );
+        // Joint angle measured from frame 1 (at P_k, unrotated) to frame 2 (the hinge point
+        // on the pack, unrotated): α.
+        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+            .local_frame1(Pose::from_translation(v_to(&model.hinge_m[k])))
+            .local_frame2(Pose::from_translation(v_to(&(-model.lever_m[k]))))
+            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+            .motor_position(
+                JointAxis::AngX,
+                0.0,
+                model.spring_n_m_per_rad[k],
+                model.damper_n_m_s_per_rad[k],
+            )
+            .build();
+        self.world
+            .impulse_joints
+            .insert(self.sat, pack, joint, true);
+        self.packs[k] = Some(pack);
+        Ok(())
+    }
+
+    fn bodies(&self) -> Vec<BodyState> {
+        let model = self.model;
+        let rb = &self.world.bodies[self.sat];
+        let r0 = v_from(rb.translation());
+        let q0 = uq_from(*rb.rotation());
+        let w_n = v_from(rb.angvel());
+        let w_b = q0.inverse() * w_n;
+        let com = r0 + q0 * self.composite.com_m;
+        let v_com = v_from(rb.linvel());
+        let point_velocity = |p: &Vector3<f64>| v_com + w_n.cross(&(p - com));
+        let mut out = vec![body_state(
+            r0,
+            point_velocity(&r0),
+            q_from(*rb.rotation()),
+            w_b,
+        )];
+        for k in 0..model.n {
+            match self.packs[k] {
+                Some(h) => {
+                    let rb = &self.world.bodies[h];
+                    let qk = uq_from(*rb.rotation());
+                    out.push(body_state(
+                        v_from(rb.translation()),
+                        v_from(rb.linvel()),
+                        q_from(*rb.rotation()),
+                        qk.inverse() * v_from(rb.angvel()),
+                    ));
+                }
+                None => {
+                    let r_k = r0 + q0 * model.pack_com_m(k, model.alpha0_rad);
+                    let q_k = q0 * UnfoldModel::relative_attitude(model.alpha0_rad);
+                    out.push(body_state(
+                        r_k,
+                        point_velocity(&r_k),
+                        *q_k.quaternion(),
+                        UnfoldModel::relative_attitude(model.alpha0_rad).inverse() * w_b,
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    fn step(&mut self, h_s: f64) {
+        self.world.integration_parameters.dt = h_s;
+        self.world.step();
+    }
+}
+
+// ----------------------------------------------------------------------------------------
+// The stepping loop shared by both joint kinds.
+// ----------------------------------------------------------------------------------------
+
+/// Hinge angle and rate from the body states: δq = q0*⊗q_k is a rotation about x by α, and
+/// α̇ = x̂·(ω_k − δRᵀω0).
+pub(crate) fn hinge_state(sat: &BodyState, pack: &BodyState) -> HingeState {
+    let dq = unit(&sat.q).inverse() * unit(&pack.q);
+    let alpha_rad = 2.0 * dq.quaternion().i.atan2(dq.quaternion().w);
+    let alpha_rad = wrap_pi(alpha_rad);
+    let w_rel = pack.w_rad_s - dq.inverse() * sat.w_rad_s;
+    HingeState {
+        alpha_rad,
+        alpha_dot_rad_s: w_rel.x,
+    }
+}
+
+fn wrap_pi(a: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let w = a - tau * (a / tau).round();
+    if w <= -std::f64::consts::PI {
+        w + tau
+    } else {
+        w
+    }
+}
+
+/// Satellite disturbance (F_d, M_d in B0) from its momentum change over one step:
+/// F_d = R0ᵀ m0 (v0⁺ − v0)/h, M_d = J0 ω̇0 + ω0 × J0 ω0 with ω̇0 = R0ᵀ(R0⁺ω0⁺ − R0ω0)/h
+/// (the rate of the satellite's own momenta, lock loads included).
+pub(crate) fn loads_from_momentum(
+    sat: &Inertial,
+    before: &BodyState,
+    after: &BodyState,
+    h_s: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let q0 = unit(&before.q);
+    let q1 = unit(&after.q);
+    let a_n = (after.v_m_s - before.v_m_s) / h_s;
+    let wdot_n = (q1 * after.w_rad_s - q0 * before.w_rad_s) / h_s;
+    let wdot_b = q0.inverse() * wdot_n;
+    let j = &sat.inertia_kg_m2;
+    let w = &before.w_rad_s;
+    let fd = q0.inverse() * (a_n * sat.mass_kg);
+    let md = j * wdot_b + w.cross(&(j * w));
+    (fd, md)
+}
+
+/// Run model U at one step size, producing a row at every instant of `outputs` (sorted,
+/// containing 0 and the end).
+pub(crate) fn run(
+    model: &UnfoldModel,
+    kind: crate::JointKind,
+    outputs: &[f64],
+    dt_s: f64,
+    substeps: usize,
+    progress: &dyn Fn(f64),
+) -> Result<RunOutput, ReferenceError> {
+    match kind {
+        crate::JointKind::Multibody => {
+            let mut sim = MultibodySim::new(model, dt_s, substeps)?;
+            drive(&mut sim, model, outputs, dt_s, progress)
+        }
+        crate::JointKind::Impulse => {
+            let mut sim = ImpulseSim::new(model, dt_s, substeps);
+            drive(&mut sim, model, outputs, dt_s, progress)
+        }
+    }
+}
+
+fn drive(
+    sim: &mut dyn UnfoldSim,
+    model: &UnfoldModel,
+    outputs: &[f64],
+    dt_s: f64,
+    progress: &dyn Fn(f64),
+) -> Result<RunOutput, ReferenceError> {
+    let clock = Clock::new(dt_s);
+    let end_s = *outputs
+        .last()
+        .ok_or_else(|| internal("no output instants"))?;
+    let mut released = vec![false; model.n];
+    let mut out = RunOutput::default();
+    let mut t_s = 0.0;
+    let mut next_out = 0;
+    let mut pending: Option<(Vec<BodyState>, Vec<HingeState>)> = None;
+    let report_every = ((end_s / dt_s) as u64 / 200).max(1);
+    loop {
+        for k in 0..model.n {
+            if !released[k] && model.release_s[k] <= t_s + clock.tol_s {
+                sim.release(k)?;
+                released[k] = true;
+            }
+        }
+        let now = sim.bodies();
+        check_states(t_s, &now)?;
+        if next_out < outputs.len() && clock.same(outputs[next_out], t_s) {
+            let hinges: Vec<HingeState> =
+                now[1..].iter().map(|p| hinge_state(&now[0], p)).collect();
+            pending = Some((now.clone(), hinges));
+            next_out += 1;
+        }
+        let next_release = (0..model.n)
+            .filter(|&k| !released[k])
+            .map(|k| model.release_s[k])
+            .fold(f64::INFINITY, f64::min);
+        let next_output = outputs.get(next_out).copied().unwrap_or(f64::INFINITY);
+        let t_next = clock.next_end(t_s, next_release.min(next_output));
+        let h_s = t_next - t_s;
+        sim.step(h_s);
+        out.steps += 1;
+        if out.steps % report_every == 0 {
+            progress((t_next / end_s).min(1.0));
+        }
+        if let Some((bodies, hinges)) = pending.take() {
+            let after = sim.bodies();
+            let (fd_n, md_n_m) = loads_from_momentum(&model.satellite, &bodies[0], &after[0], h_s);
+            let alphas: Vec<f64> = hinges.iter().map(|h| h.alpha_rad).collect();
+            out.samples.push(Sample {
+                t_s: outputs[next_out - 1],
+                e_spring_j: model.spring_energy_j(&alphas),
+                bodies,
+                hinges,
+                fd_n,
+                md_n_m,
+            });
+            out.flags.push(RowFlags {
+                released: released.clone(),
+                taut: Vec::new(),
+            });
+        }
+        t_s = t_next;
+        if next_out >= outputs.len() {
+            break;
+        }
+    }
+    progress(1.0);
+    Ok(out)
+}
+
+fn internal(message: &str) -> ReferenceError {
+    ReferenceError::Rapier {
+        message: message.into(),
+    }
+}

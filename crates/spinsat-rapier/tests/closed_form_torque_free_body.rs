@@ -1,0 +1,65 @@
+//! A single torque-free rigid body, J = diag(27, 49.625, 49.625) kg·m² (the paper's bare
+//! satellite), spinning at ω = (10, 0.03, 0.03) rad/s about its minor axis, integrated by
+//! the crate's rapier rigid-body path (the free-flight run of a fixture whose IPS are
+//! massless). Oracles: angular momentum in N is conserved, and the body rates follow the
+//! axisymmetric closed form ω_x = Ω, ω_y + iω_z = (ω_y0 + iω_z0)·e^{iλt},
+//! λ = Ω(J_x − J_t)/J_t — both to first order in the step.
+
+mod common;
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use spinsat_rapier::{ReferenceSettings, free_flight};
+
+const J_X: f64 = 27.0;
+const J_T: f64 = 49.625;
+
+fn closed_form(t_s: f64) -> Vector3<f64> {
+    let omega = 10.0;
+    let lambda = omega * (J_X - J_T) / J_T;
+    let (s, c) = (lambda * t_s).sin_cos();
+    let (y0, z0) = (0.03, 0.03);
+    Vector3::new(omega, y0 * c - z0 * s, y0 * s + z0 * c)
+}
+
+/// (max |ΔH|/|H0|, max ‖ω − ω_closed‖) over 2 s at step `dt_s`.
+fn errors(dt_s: f64) -> (f64, f64) {
+    // IPS of 1e-12 kg: the composite is the bare satellite to 1e-13 relative.
+    let scenario = common::paper_with(&[("mass_kg = 2.0", "mass_kg = 1.0e-12")]);
+    let case = common::short_case(&scenario, "expand-te0.01", 2.0);
+    let traj = free_flight(&scenario, &case, &ReferenceSettings::single(dt_s)).expect("runs");
+    let j = Matrix3::from_diagonal(&Vector3::new(J_X, J_T, J_T));
+    let h = |i: usize| {
+        let s = &traj.samples[i].bodies[0];
+        UnitQuaternion::from_quaternion(s.q) * (j * s.w_rad_s)
+    };
+    let h0 = h(0);
+    let mut dh: f64 = 0.0;
+    let mut dw: f64 = 0.0;
+    for (i, s) in traj.samples.iter().enumerate() {
+        dh = dh.max((h(i) - h0).norm() / h0.norm());
+        dw = dw.max((s.bodies[0].w_rad_s - closed_form(s.t_s)).norm());
+    }
+    (dh, dw)
+}
+
+#[test]
+fn closed_form_torque_free_body() {
+    let (dh3, dw3) = errors(1e-3);
+    let (dh4, dw4) = errors(1e-4);
+    // The note's measurements (rapier-0.36.md): |ΔH|/H0 1.4e-6 / 1.4e-7, body-rate error
+    // 2.2e-4 / 2.2e-5 rad/s at 1e-3 / 1e-4 s.
+    assert!(dh3 < 3e-6 && dh4 < 3e-7, "|ΔH|/H0 = {dh3:e}, {dh4:e}");
+    assert!(dw3 < 4e-4 && dw4 < 4e-5, "‖Δω‖ = {dw3:e}, {dw4:e}");
+    let (p_h, p_w) = (common::order(dh3, dh4, 10.0), common::order(dw3, dw4, 10.0));
+    assert!((0.8..1.2).contains(&p_h), "order of the H drift {p_h}");
+    assert!((0.8..1.2).contains(&p_w), "order of the rate error {p_w}");
+}
+
+#[test]
+fn closed_form_torque_free_body_parry_inertia() {
+    // The crate's satellite inertia comes from a parry cylinder (axis turned from y to x):
+    // the closed form J0 = diag(m r²/2, m(3r² + h²)/12, …) = diag(27, 49.625, 49.625).
+    let scenario = spinsat_scenario::Scenario::paper();
+    let j = scenario.satellite.inertia_kg_m2;
+    assert!((j[(0, 0)] - J_X).abs() < 1e-9 && (j[(1, 1)] - J_T).abs() < 1e-9);
+}

@@ -1,0 +1,35 @@
+//! Golden trajectories (fixtures/golden/, made by `spinsat golden`; see its README): the
+//! analytic models at their default settings must reproduce their tight-accuracy goldens
+//! to 1e-9 — the refactor check. The reference's own error (~1e-6) is far larger than a
+//! refactor's drift, so this is what catches a change of the physics or the integrator.
+
+use std::path::Path;
+
+use spinsat_compare::golden::{analytic_path, check};
+use spinsat_newton_euler::{Model, Settings, simulate};
+use spinsat_scenario::{Scenario, Trajectory};
+
+fn golden_dir() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/golden"))
+}
+
+#[test]
+fn golden_analytic_models_reproduce_their_goldens() {
+    let s = Scenario::paper();
+    for case in &s.cases {
+        for model in [Model::Coupled, Model::Paper, Model::FreeFlight] {
+            let path = analytic_path(golden_dir(), case, model.as_str());
+            let golden = Trajectory::read_csv(&path)
+                .unwrap_or_else(|e| panic!("{e} (make it with `spinsat golden`)"));
+            let traj = simulate(&s, case, model, &Settings::default()).unwrap();
+            let d = check(&golden, &traj).unwrap();
+            assert!(
+                d.rows >= 50,
+                "{}: only {} golden rows",
+                path.display(),
+                d.rows
+            );
+            assert!(d.max_rel <= 1e-9, "{} {}: {d}", case.name, model.as_str());
+        }
+    }
+}
