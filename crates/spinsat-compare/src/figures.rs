@@ -22,6 +22,8 @@
 //! pixel are written once: a three-panel figure of three curves stays below ~100 kB.
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
@@ -79,7 +81,7 @@ pub struct Curve {
 }
 
 impl Curve {
-    /// A curve through the samples (t_s[i], y[i]) (the shorter length wins).
+    /// A curve through the samples `(t_s[i], y[i])` (the shorter length wins).
     pub fn new(label: impl Into<String>, style: Style, t_s: &[f64], y: &[f64]) -> Curve {
         Curve {
             label: label.into(),
@@ -161,6 +163,9 @@ pub struct Panel {
     pub markers_s: Vec<f64>,
     /// The time axis.
     pub axis: TimeAxis,
+    /// A logarithmic y axis (for a norm spanning decades, e.g. ‖F_d‖ with stop pulses);
+    /// values below [`LOG_FLOOR`] of the largest are drawn at that floor.
+    pub log_y: bool,
 }
 
 impl Panel {
@@ -179,6 +184,7 @@ impl Panel {
             window_s: None,
             markers_s: Vec::new(),
             axis: TimeAxis::seconds(),
+            log_y: false,
         }
     }
 }
@@ -346,7 +352,11 @@ pub fn svg(figure: &Figure) -> Result<String, FigureError> {
     if figure.panels.is_empty() {
         return Err(err(&"no panel"));
     }
-    let note = if figure.note.is_some() { NOTE_HEIGHT } else { 0 };
+    let note = if figure.note.is_some() {
+        NOTE_HEIGHT
+    } else {
+        0
+    };
     let header = TITLE_HEIGHT + LEGEND_HEIGHT + note;
     let height = header + PANEL_HEIGHT * figure.panels.len() as u32;
     let mut out = String::new();
@@ -356,8 +366,11 @@ pub fn svg(figure: &Figure) -> Result<String, FigureError> {
         let (head, body) = root.split_vertically(header);
         draw_header(&head, figure).map_err(|e| err(&e))?;
         let areas = body.split_evenly((figure.panels.len(), 1));
-        for (panel, area) in figure.panels.iter().zip(areas) {
-            draw_panel(&area, panel).map_err(|e| err(&e))?;
+        let n = figure.panels.len();
+        for (i, (panel, area)) in figure.panels.iter().zip(areas).enumerate() {
+            // The time-axis label under the last panel, and wherever the axis changes.
+            let x_desc = i + 1 == n || figure.panels[i + 1].axis != panel.axis;
+            draw_panel(&area, panel, x_desc).map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
     }
@@ -426,6 +439,7 @@ fn draw_header<DB: DrawingBackend>(
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
+    x_desc: bool,
 ) -> Result<(), Box<dyn std::error::Error + 'static>>
 where
     DB::ErrorType: 'static,
@@ -433,8 +447,16 @@ where
     let (t0, t1) = panel.window_s.unwrap_or_else(|| {
         let first = |c: &Curve| c.points.first().map(|p| p.0);
         let last = |c: &Curve| c.points.last().map(|p| p.0);
-        let lo = panel.curves.iter().filter_map(first).fold(f64::INFINITY, f64::min);
-        let hi = panel.curves.iter().filter_map(last).fold(f64::NEG_INFINITY, f64::max);
+        let lo = panel
+            .curves
+            .iter()
+            .filter_map(first)
+            .fold(f64::INFINITY, f64::min);
+        let hi = panel
+            .curves
+            .iter()
+            .filter_map(last)
+            .fold(f64::NEG_INFINITY, f64::max);
         (lo, hi)
     });
     let (t0, t1) = if t0.is_finite() && t1 > t0 {
@@ -442,7 +464,7 @@ where
     } else {
         (0.0, 1.0)
     };
-    let curves: Vec<Vec<(f64, f64)>> = panel
+    let mut curves: Vec<Vec<(f64, f64)>> = panel
         .curves
         .iter()
         .map(|c| {
@@ -455,62 +477,154 @@ where
             decimate(&clip(&finite, t0, t1), t0, t1, BUCKETS)
         })
         .collect();
-    let (lo, hi) = curves
-        .iter()
-        .flatten()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.1), b.max(p.1))
-        });
-    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (-1.0, 1.0) };
-    let exponent = axis_exponent(lo.abs().max(hi.abs()));
-    let scale = 10f64.powi(-exponent);
-    let (lo, hi) = (lo * scale, hi * scale);
-    let span = hi - lo;
-    let pad = if span > 1e-12 * lo.abs().max(hi.abs()) && span > 0.0 {
-        0.06 * span
-    } else {
-        lo.abs().max(1.0) * 0.1
-    };
-    let (lo, hi) = (lo - pad, hi + pad);
     let (x0, x1) = (panel.axis.map(t0), panel.axis.map(t1));
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 14))
-        .margin_left(8)
-        .margin_right(18)
-        .margin_top(2)
-        .margin_bottom(4)
-        .x_label_area_size(34)
-        .y_label_area_size(72)
-        .build_cartesian_2d(x0..x1, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc(&panel.axis.label)
-        .y_desc(y_label(&panel.quantity, &panel.unit, exponent))
+    let builder = || {
+        let mut b = ChartBuilder::on(area);
+        b.caption(&panel.title, ("sans-serif", 14))
+            .margin_left(8)
+            .margin_right(18)
+            .margin_top(2)
+            .margin_bottom(4)
+            .x_label_area_size(if x_desc { 34 } else { 20 })
+            .y_label_area_size(72);
+        b
+    };
+    if panel.log_y {
+        let hi = curves.iter().flatten().map(|p| p.1).fold(0.0, f64::max);
+        let hi = if hi > 0.0 { hi } else { 1.0 };
+        let smallest = curves
+            .iter()
+            .flatten()
+            .map(|p| p.1)
+            .filter(|y| *y > 0.0)
+            .fold(hi, f64::min);
+        let floor = smallest.max(hi * LOG_FLOOR);
+        for c in &mut curves {
+            for p in c.iter_mut() {
+                p.1 = p.1.max(floor);
+            }
+        }
+        let lo = curves.iter().flatten().map(|p| p.1).fold(hi, f64::min);
+        let mut chart = builder().build_cartesian_2d(x0..x1, (lo / 1.5..hi * 1.5).log_scale())?;
+        let label = if panel.unit.is_empty() {
+            format!("{} (log)", panel.quantity)
+        } else {
+            format!("{} ({}, log)", panel.quantity, panel.unit)
+        };
+        finish(
+            &mut chart, panel, &curves, x_desc, label, 1.0, &log_tick, None,
+        )
+    } else {
+        let (lo, hi) = curves
+            .iter()
+            .flatten()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let (lo, hi) = if lo.is_finite() {
+            (lo, hi)
+        } else {
+            (-1.0, 1.0)
+        };
+        let span = hi - lo;
+        let big = lo.abs().max(hi.abs());
+        let pad = if span > 1e-12 * big && span > 0.0 {
+            0.06 * span
+        } else if big > 0.0 {
+            0.1 * big
+        } else {
+            1.0
+        };
+        let (lo, hi) = (lo - pad, hi + pad);
+        // The scale follows the padded range, so the top tick stays within [1, 1000).
+        let exponent = axis_exponent(lo.abs().max(hi.abs()));
+        let scale = 10f64.powi(-exponent);
+        let (lo, hi) = (lo * scale, hi * scale);
+        let mut chart = builder().build_cartesian_2d(x0..x1, lo..hi)?;
+        let label = y_label(&panel.quantity, &panel.unit, exponent);
+        let zero = (lo < 0.0 && hi > 0.0).then_some(0.0);
+        finish(
+            &mut chart,
+            panel,
+            &curves,
+            x_desc,
+            label,
+            scale,
+            &|v: &f64| tick(*v),
+            zero,
+        )
+    }
+}
+
+/// On a logarithmic axis the range goes down to the smallest positive value, but not
+/// below this fraction of the largest; smaller values (zeros, round-off) are drawn there.
+pub const LOG_FLOOR: f64 = 1e-8;
+
+/// Tick text on a logarithmic axis: `10ᵏ` at powers of ten, `2·10ᵏ`, `5·10ᵏ` otherwise.
+pub fn log_tick(v: &f64) -> String {
+    if !(v.is_finite() && *v > 0.0) {
+        return String::new();
+    }
+    let k = v.log10().floor();
+    let m = v / 10f64.powf(k);
+    let k = k as i32;
+    if (m - 1.0).abs() < 1e-6 {
+        format!("10{}", superscript(k))
+    } else if (m.round() - m).abs() < 1e-6 {
+        format!("{}·10{}", m.round() as i64, superscript(k))
+    } else {
+        String::new()
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish<DB: DrawingBackend, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, Y>>,
+    panel: &Panel,
+    curves: &[Vec<(f64, f64)>],
+    x_desc: bool,
+    y_desc: String,
+    scale: f64,
+    y_format: &dyn Fn(&f64) -> String,
+    zero: Option<f64>,
+) -> Result<(), Box<dyn std::error::Error + 'static>>
+where
+    DB::ErrorType: 'static,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let x_fmt = |v: &f64| tick(*v);
+    let mut mesh = chart.configure_mesh();
+    if x_desc {
+        mesh.x_desc(&panel.axis.label);
+    }
+    mesh.y_desc(y_desc)
         .x_labels(9)
         .y_labels(6)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(y_format)
         .label_style(("sans-serif", 12))
         .axis_desc_style(("sans-serif", 13))
         .bold_line_style(BLACK.mix(0.12))
         .light_line_style(TRANSPARENT)
         .draw()?;
-    if lo < 0.0 && hi > 0.0 {
+    let xr = chart.x_range();
+    let yr = chart.y_range();
+    if let Some(z) = zero {
         chart.draw_series(std::iter::once(PathElement::new(
-            vec![(x0, 0.0), (x1, 0.0)],
+            vec![(xr.start, z), (xr.end, z)],
             ShapeStyle::from(&BLACK.mix(0.35)).stroke_width(1),
         )))?;
     }
     for &m in &panel.markers_s {
-        if m > t0 && m < t1 {
-            let x = panel.axis.map(m);
+        let x = panel.axis.map(m);
+        if x > xr.start && x < xr.end {
             chart.draw_series(std::iter::once(PathElement::new(
-                vec![(x, lo), (x, hi)],
+                vec![(x, yr.start), (x, yr.end)],
                 ShapeStyle::from(&MARKER).stroke_width(1),
             )))?;
         }
     }
-    for (curve, pts) in panel.curves.iter().zip(&curves) {
+    for (curve, pts) in panel.curves.iter().zip(curves) {
         let style = ShapeStyle::from(&rgb(curve.style)).stroke_width(curve.style.width);
         // Consecutive points on the same pixel are written once.
         let mut last_px: Option<(i32, i32)> = None;
@@ -571,12 +685,17 @@ mod tests {
 
     #[test]
     fn step_curve_holds_the_value_before_a_jump() {
-        let s = Series::with_jumps(vec![0.0, 1.0, 2.0], vec![0.0, 0.0, 5.0], vec![
-            false, false, true,
-        ])
+        let s = Series::with_jumps(
+            vec![0.0, 1.0, 2.0],
+            vec![0.0, 0.0, 5.0],
+            vec![false, false, true],
+        )
         .unwrap();
         let c = Curve::from_series("x", REFERENCE, &s);
-        assert_eq!(c.points, vec![(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (2.0, 5.0)]);
+        assert_eq!(
+            c.points,
+            vec![(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (2.0, 5.0)]
+        );
     }
 
     #[test]

@@ -55,7 +55,8 @@ pub fn decimation(case: &Case) -> Decimation {
 
 /// Golden of an analytic `model` (its command-line name) for `case`, under `dir`.
 pub fn analytic_path(dir: &Path, case: &Case, model: &str) -> PathBuf {
-    dir.join("analytic").join(format!("{}.{model}.csv", case.name))
+    dir.join("analytic")
+        .join(format!("{}.{model}.csv", case.name))
 }
 
 /// Golden of the rapier reference for `case`, under `dir`.
@@ -166,9 +167,17 @@ pub fn check(golden: &Trajectory, candidate: &Trajectory) -> Result<GoldenDiff, 
             message: format!(
                 "golden has {} IPS{}, candidate {} IPS{}",
                 golden.n_ips(),
-                if golden.has_hinges() { " with hinges" } else { "" },
+                if golden.has_hinges() {
+                    " with hinges"
+                } else {
+                    ""
+                },
                 candidate.n_ips(),
-                if candidate.has_hinges() { " with hinges" } else { "" }
+                if candidate.has_hinges() {
+                    " with hinges"
+                } else {
+                    ""
+                }
             ),
         });
     }

@@ -133,6 +133,16 @@ pub enum SimError {
         /// Step, s.
         h_s: f64,
     },
+    /// A switching function flips back and forth with (almost) no time between the
+    /// flips, or more than [`ode::MAX_EVENTS`] events occur: the mode is inconsistent
+    /// on both sides (e.g. a stop with negative damping).
+    #[error("t = {t_s} s: the stop of ips{} chatters (events a nanosecond apart, or more than {} events)", switch + 1, ode::MAX_EVENTS)]
+    Chattering {
+        /// Time, s.
+        t_s: f64,
+        /// 0-based index of the switching function (the IPS).
+        switch: usize,
+    },
     /// The mass matrix lost positive definiteness.
     #[error("t = {t_s} s: the mass matrix is not positive definite")]
     Singular {

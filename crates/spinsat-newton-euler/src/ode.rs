@@ -22,6 +22,9 @@
 
 use crate::SimError;
 
+/// Most located events one integration may have before it is declared chattering.
+pub const MAX_EVENTS: usize = 1000;
+
 /// A system of first-order ODEs with switching modes.
 pub trait HybridSystem {
     /// Number of state components.
@@ -310,6 +313,10 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
     let mut yint = vec![0.0; n];
     let mut groot = vec![0.0; m];
     let mut h_adapt = 0.0;
+    // Events located with (almost) no time between them: a mode that is inconsistent on
+    // both sides of a switch (chattering, Zeno). Bounded, so a bad model fails instead
+    // of looping.
+    let mut zero_length_events = 0usize;
 
     // Scheduled stops strictly inside (t0, t_end], then t_end.
     let mut targets: Vec<f64> = stops
@@ -435,6 +442,7 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
             }
 
             // --- accept ---------------------------------------------------------------
+            let h_taken = t_new - t;
             y.copy_from_slice(&w.y1);
             let drift = sys.project(y);
             stats.max_quaternion_drift = stats.max_quaternion_drift.max(drift);
@@ -446,6 +454,17 @@ pub fn integrate<S: HybridSystem, O: Output<S>>(
             stats.steps += 1;
             sys.check(t, y)?;
             if let Some(i) = event {
+                // Events closer than a nanosecond, many in a row, or more than
+                // MAX_EVENTS in all: no physical pulse of these models is that short, and
+                // the paper's cases have 15 events.
+                if h_taken <= 1e-9 {
+                    zero_length_events += 1;
+                } else {
+                    zero_length_events = 0;
+                }
+                if zero_length_events > 16 || stats.events >= MAX_EVENTS {
+                    return Err(SimError::Chattering { t_s: t, switch: i });
+                }
                 sys.apply_event(t, y, i);
                 stats.events += 1;
                 out.on_event(t);

@@ -2,16 +2,16 @@
 //! one common output grid, their errors against a reference, the measured order, and the
 //! errors of Richardson pairs.
 //!
-//! Reference: model U — the Richardson extrapolation of the two finest runs (the measured
-//! first order makes it second order); model E — the finest run itself (Richardson is not
-//! valid across stop events whose instants move with the step, see the crate docs).
+//! Reference: the Richardson extrapolation of the two finest runs (the measured first order
+//! makes it second order); for model E only when the two runs' stop pulses match (same
+//! pulses, tightenings moved by less than a quarter pulse), else the finest run.
 //! Errors are time-weighted (trapezoid) over the case: NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖,
 //! e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as the accuracy bars are.
 
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use spinsat_scenario::{Case, ModelKind, Sample, Scenario};
+use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
 use crate::run::{Pulse, RunOutput};
@@ -110,7 +110,7 @@ pub fn convergence_study_with(
     let mut dts = dts.to_vec();
     dts.sort_by(|a, b| b.total_cmp(a));
     for w in dts.windows(2) {
-        if !(w[1] < w[0]) {
+        if w[1] >= w[0] {
             return Err(ReferenceError::BadSettings {
                 field: "dts",
                 message: format!("step sizes must differ, got {} twice", w[0]),
@@ -206,23 +206,44 @@ pub fn convergence_study_with(
                 done += w;
                 runs.push((run, t0.elapsed().as_secs_f64()));
             }
-            let reference = finest_run.samples.clone();
-            let ref_pulses = finest_run.pulses.clone();
             runs.push((finest_run, finest_wall));
-            let ff = free_flight_expand(&model, case, &grid, finest, refine)?;
-            let rows = rows_from(&dts, &runs, &reference, &ref_pulses, &ff);
-            let mut rich = Vec::new();
-            for i in 0..n.saturating_sub(2) {
+            // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
+            let ff = free_flight_expand(&model, case, &grid, finest.max(1e-5), refine)?;
+            let extrapolate = |i: usize| -> Result<(Vec<Sample>, Vec<Pulse>), ReferenceError> {
+                let (fine, coarse) = (&runs[i + 1].0, &runs[i].0);
                 let r = dts[i] / dts[i + 1];
-                let mut ex =
-                    richardson::extrapolate(&runs[i + 1].0.samples, &runs[i].0.samples, r)?;
-                for (s, flags) in ex.iter_mut().zip(&runs[i + 1].0.flags) {
+                let mut ex = richardson::extrapolate(&fine.samples, &coarse.samples, r)?;
+                for (s, flags) in ex.iter_mut().zip(&fine.flags) {
                     let (fd, md, e) = expand::loads(&model, &s.bodies, flags);
                     s.fd_n = fd;
                     s.md_n_m = md;
                     s.e_spring_j = e;
                 }
-                let pulses = extrapolate_pulses(&runs[i + 1].0.pulses, &runs[i].0.pulses, r);
+                Ok((ex, extrapolate_pulses(&fine.pulses, &coarse.pulses, r)))
+            };
+            // Reference: the Richardson pair of the two finest runs when their pulses match
+            // (as the default does), else the finest run.
+            let paired = crate::pulses_match(&runs[n - 1].0.pulses, &runs[n - 2].0.pulses);
+            let (reference, ref_pulses, described) = if paired {
+                let (s, p) = extrapolate(n - 2)?;
+                let d = format!(
+                    "Richardson extrapolation of the runs at {:e} s and {:e} s (pulses at dt/{refine})",
+                    dts[n - 2],
+                    dts[n - 1]
+                );
+                (s, p, d)
+            } else {
+                let d = format!("the finest run, {finest:e} s (pulses at dt/{refine})");
+                (
+                    runs[n - 1].0.samples.clone(),
+                    runs[n - 1].0.pulses.clone(),
+                    d,
+                )
+            };
+            let rows = rows_from(&dts, &runs, &reference, &ref_pulses, &ff);
+            let mut rich = Vec::new();
+            for i in 0..n.saturating_sub(2) {
+                let (ex, pulses) = extrapolate(i)?;
                 rich.push(RichardsonRow {
                     coarse_dt_s: dts[i],
                     fine_dt_s: dts[i + 1],
@@ -232,10 +253,7 @@ pub fn convergence_study_with(
             Ok(ConvergenceTable {
                 case: case.name.clone(),
                 model: case.model,
-                reference: format!(
-                    "the finest run, {finest:e} s (pulses at {:e} s)",
-                    finest / refine as f64
-                ),
+                reference: described,
                 rows,
                 richardson: rich,
             })
@@ -307,6 +325,51 @@ fn nrmse(t: &[f64], a: &[Vector3<f64>], r: &[Vector3<f64>]) -> f64 {
     let num = rms_of(t, a.iter().zip(r).map(|(a, r)| a - r));
     let den = rms_of(t, r.iter().copied());
     if den > 0.0 { num / den } else { num }
+}
+
+/// Errors of trajectory `x` against `reference` (same rows), e_ω normalized with the
+/// free flight `free_flight` (same rows, or its base-grid rows are matched by time). Pulses
+/// are not known from a trajectory: the pulse fields are 0.
+pub fn trajectory_errors(
+    x: &Trajectory,
+    reference: &Trajectory,
+    free_flight: &Trajectory,
+) -> Result<Errors, ReferenceError> {
+    let times = |t: &Trajectory| -> Vec<f64> { t.samples.iter().map(|s| s.t_s).collect() };
+    let (tx, tr) = (times(x), times(reference));
+    let same = tx.len() == tr.len()
+        && tx
+            .iter()
+            .zip(&tr)
+            .all(|(a, b)| (a - b).abs() <= 1e-12 * b.abs().max(1.0));
+    if !same || tr.is_empty() {
+        return Err(ReferenceError::BadSettings {
+            field: "x",
+            message: "the trajectories must have the same rows".into(),
+        });
+    }
+    // Free flight on the reference's rows: rows matched by time, else linear interpolation
+    // of ω0 (the free flight is smooth).
+    let ff = &free_flight.samples;
+    if ff.is_empty() {
+        return Err(ReferenceError::BadSettings {
+            field: "free_flight",
+            message: "no rows".into(),
+        });
+    }
+    let mut matched = Vec::with_capacity(tr.len());
+    for s in &reference.samples {
+        let i = ff.partition_point(|f| f.t_s < s.t_s).min(ff.len() - 1);
+        let mut row = ff[i].clone();
+        if i > 0 && (ff[i].t_s - s.t_s).abs() > 1e-12 {
+            let (a, b) = (&ff[i - 1], &ff[i]);
+            let w = ((s.t_s - a.t_s) / (b.t_s - a.t_s)).clamp(0.0, 1.0);
+            row.bodies[0].w_rad_s = a.bodies[0].w_rad_s * (1.0 - w) + b.bodies[0].w_rad_s * w;
+        }
+        row.t_s = s.t_s;
+        matched.push(row);
+    }
+    Ok(errors(&x.samples, &reference.samples, &matched, &[], &[]))
 }
 
 pub(crate) fn errors(

@@ -3,8 +3,8 @@
 //! step and applies to both bodies (rapier integrates them, forces held over the step).
 //!
 //! * 6-DOF spring–damper (paper eq. 11 as refined in docs/physics.md §4): on IPS k at its
-//!   CoM, in Bk, F = −g_Δ − (ΞẎ)_Δ, M = Δ × g_Δ − J_r⁻ᵀ(θ) g_θ − (ΞẎ)_θ with g = K[Δ; θ],
-//!   Ẏ = [Δ̇; ω_rel]; the opposite wrench acts on the satellite at the same point.
+//!   CoM, in Bk, F = −g_Δ − (ΞẎ)_Δ, M = Δ × g_Δ − J_r⁻ᵀ(θ) g_θ − (ΞẎ)_θ with g = K(Δ, θ),
+//!   Ẏ = (Δ̇, ω_rel); the opposite wrench acts on the satellite at the same point.
 //! * Stop: a tension-only tie from a_k (satellite) to the IPS CoM, T = k_stop δ + c_stop δ̇
 //!   while taut, along the tie on both attachment points. Tightening (δ ↑ 0, or T ↑ 0 with
 //!   δ > 0) and slackening (T ↓ 0) are *located*: a step that would cross a switching
@@ -30,6 +30,7 @@ use crate::convert::{pose, q_from, uq_from, v_from, v_to};
 use crate::model::{ExpandModel, Inertial};
 use crate::run::{Pulse, RowFlags, RunOutput, StopEvent, body_state, check_states, unit};
 use crate::schedule::{Clock, insert_times};
+use crate::unfold::{insert_body, new_world};
 
 /// The connection law of one IPS evaluated at one state.
 #[derive(Clone, Copy, Debug, Default)]
@@ -45,6 +46,7 @@ pub(crate) struct Connection {
     /// Tie stretch δ = s − L_max, m.
     pub delta_m: f64,
     /// Tie stretch rate δ̇, m/s.
+    #[allow(dead_code)] // read by the tests
     pub delta_dot_m_s: f64,
     /// Tension if the tie were taut, k δ + c δ̇, N.
     pub tension_if_taut_n: f64,
@@ -205,16 +207,14 @@ struct ExpandSim<'m> {
 
 impl<'m> ExpandSim<'m> {
     fn new(model: &'m ExpandModel, dt_s: f64) -> ExpandSim<'m> {
-        let mut world = PhysicsWorld::default();
-        world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = dt_s;
-        world.integration_parameters.num_solver_iterations = 1;
+        let mut world = new_world(dt_s, 1);
         let init = model.initial;
         let locked = vec![true; model.n];
         let composite = model.composite(&locked);
         let w_n = init.q * init.w_rad_s;
         let com_n = init.q * composite.com_m;
-        let sat = world.bodies.insert(
+        let sat = insert_body(
+            &mut world,
             RigidBodyBuilder::dynamic()
                 .pose(pose(&init.r_m, &init.q))
                 .additional_mass_properties(composite.to_parry())
@@ -256,7 +256,8 @@ impl<'m> ExpandSim<'m> {
         rb.set_additional_mass_properties(self.composite.to_parry(), true);
         rb.recompute_mass_properties_from_colliders(&self.world.colliders);
         rb.set_linvel(v_to(&(v_com + w_n.cross(&(com_new - com_old)))), true);
-        let body = self.world.bodies.insert(
+        let body = insert_body(
+            &mut self.world,
             RigidBodyBuilder::dynamic()
                 .pose(pose(&r_k, &q0))
                 .additional_mass_properties(model.sphere.to_parry())
@@ -429,6 +430,9 @@ impl Switch {
     }
 }
 
+/// More stop events than this in one run is chattering, not physics.
+const MAX_STOP_EVENTS: usize = 100_000;
+
 /// Run model E at one step size. `outputs` are the base and release rows; when
 /// `event_rows` is set every located tightening adds `case.event_output_times_s(t)` rows.
 pub(crate) fn run(
@@ -461,14 +465,14 @@ pub(crate) fn run(
     let mut open_pulse: Vec<Option<usize>> = vec![None; model.n];
     loop {
         for k in 0..model.n {
-            if !sim.flags.released[k] && model.release_s[k] <= t_s + clock.tol_s {
+            if !sim.flags.released[k] && model.release_s[k] <= t_s + clock.tol_at(t_s) {
                 sim.release(k);
             }
         }
         let now = sim.bodies();
         check_states(t_s, &now)?;
         let conns = sim.connections(&now);
-        if next_out < outputs.len() && clock.same(outputs[next_out], t_s) {
+        if next_out < outputs.len() && outputs[next_out] <= t_s + clock.tol_at(t_s) {
             let (fd_n, md_n_m, e_spring_j) = loads(model, &now, &sim.flags);
             out.samples.push(Sample {
                 t_s: outputs[next_out],
@@ -490,11 +494,11 @@ pub(crate) fn run(
             .fold(f64::INFINITY, f64::min);
         let next_output = outputs.get(next_out).copied().unwrap_or(f64::INFINITY);
         let next_window_end = (0..model.n)
-            .filter(|&k| open_pulse[k].is_some() && pulse_until_s[k] > t_s + clock.tol_s)
+            .filter(|&k| open_pulse[k].is_some() && pulse_until_s[k] > t_s + clock.tol_at(t_s))
             .map(|k| pulse_until_s[k])
             .fold(f64::INFINITY, f64::min);
         let in_pulse =
-            (0..model.n).any(|k| sim.flags.taut[k] && t_s < pulse_until_s[k] - clock.tol_s);
+            (0..model.n).any(|k| sim.flags.taut[k] && t_s < pulse_until_s[k] - clock.tol_at(t_s));
         let t_next = if in_pulse {
             fine_clock.next_end(t_s, next_release.min(next_output).min(next_window_end))
         } else {
@@ -566,11 +570,11 @@ pub(crate) fn run(
             t_s = t_next;
         }
         for k in 0..model.n {
-            if let Some(i) = open_pulse[k] {
-                if t_s >= pulse_until_s[k] - clock.tol_s {
-                    out.pulses[i].t_end_s = t_s;
-                    open_pulse[k] = None;
-                }
+            if let Some(i) = open_pulse[k]
+                && t_s >= pulse_until_s[k] - clock.tol_at(t_s)
+            {
+                out.pulses[i].t_end_s = t_s;
+                open_pulse[k] = None;
             }
         }
         if let Some(k) = event {
@@ -583,6 +587,15 @@ pub(crate) fn run(
                 tightening: taut,
                 tension_n: c.tension_n,
             });
+            if out.events.len() > MAX_STOP_EVENTS {
+                return Err(ReferenceError::Diverged {
+                    t_s,
+                    body: spinsat_scenario::body_name(k + 1),
+                    message: format!(
+                        "its stop switched more than {MAX_STOP_EVENTS} times (chattering)"
+                    ),
+                });
+            }
             if taut {
                 pulse_until_s[k] = t_s + pulse_window_s;
                 open_pulse[k] = Some(out.pulses.len());
@@ -594,7 +607,12 @@ pub(crate) fn run(
                     peak_n: c.tension_n,
                 });
                 if event_rows {
-                    insert_times(&mut outputs, &case.event_output_times_s(t_s), clock.tol_s);
+                    let rows: Vec<f64> = case
+                        .event_output_times_s(t_s)
+                        .into_iter()
+                        .filter(|&x| x < end_s)
+                        .collect();
+                    insert_times(&mut outputs, &rows, clock.tol_at(t_s));
                 }
             } else {
                 pulse_until_s[k] = f64::NEG_INFINITY;
@@ -661,4 +679,153 @@ fn illinois(
         }
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix6, UnitQuaternion};
+    use spinsat_scenario::Scenario;
+
+    fn model() -> ExpandModel {
+        let scenario = Scenario::paper();
+        let case = scenario.case("expand-te0.01").unwrap().clone();
+        ExpandModel::new(&scenario, &case)
+    }
+
+    fn states() -> (BodyState, BodyState) {
+        let q0 = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3);
+        let qk = q0 * UnitQuaternion::from_euler_angles(0.2, 0.1, -0.15);
+        let sat = body_state(
+            Vector3::new(0.01, -0.02, 0.03),
+            Vector3::new(0.1, 0.2, -0.1),
+            *q0.quaternion(),
+            Vector3::new(10.0, 0.03, 0.03),
+        );
+        let ips = body_state(
+            sat.r_m + q0 * Vector3::new(0.05, 0.85, 0.1),
+            Vector3::new(-3.0, 4.0, 1.0),
+            *qk.quaternion(),
+            Vector3::new(9.0, 0.5, -0.2),
+        );
+        (sat, ips)
+    }
+
+    #[test]
+    fn right_jacobian_maps_relative_rate_to_rotation_vector_rate() {
+        // θ(δR·exp(ε ŵ)) = θ + ε J_r⁻¹(θ) w + O(ε²).
+        let theta = Vector3::new(0.7, -0.4, 1.1);
+        let w = Vector3::new(0.3, 0.8, -0.5);
+        let eps = 1e-6;
+        let r = UnitQuaternion::from_scaled_axis(theta);
+        let plus = (r * UnitQuaternion::from_scaled_axis(w * eps)).scaled_axis();
+        let minus = (r * UnitQuaternion::from_scaled_axis(-w * eps)).scaled_axis();
+        let numeric = (plus - minus) / (2.0 * eps);
+        let analytic = right_jacobian_inv_transpose(&theta).transpose() * w;
+        assert!(
+            (numeric - analytic).norm() < 1e-8,
+            "{numeric} vs {analytic}"
+        );
+    }
+
+    #[test]
+    fn conservative_wrench_derives_from_the_potential() {
+        // Anisotropic stiffness, no damping, stop slack: the force on the IPS is −∂V/∂r_k and
+        // its torque −∂V/∂φ (φ a body-frame rotation of the IPS), by central differences.
+        let mut m = model();
+        let a = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
+        m.stiffness = a * a.transpose() + Matrix6::identity() * 10.0;
+        m.damping = Matrix6::zeros();
+        let (sat, ips) = states();
+        let c = connection(&m, 0, &sat, &ips, false);
+        let v = |ips: &BodyState| connection(&m, 0, &sat, ips, false).energy_j;
+        let h = 1e-6;
+        for axis in 0..3 {
+            let mut dr = Vector3::zeros();
+            dr[axis] = h;
+            let (mut p, mut q) = (ips, ips);
+            p.r_m += dr;
+            q.r_m -= dr;
+            let f = -(v(&p) - v(&q)) / (2.0 * h);
+            assert!(
+                (f - c.f_ips_n[axis]).abs() < 1e-5 * c.f_ips_n.norm(),
+                "force {axis}"
+            );
+            let qk = unit(&ips.q);
+            let mut dphi = Vector3::zeros();
+            dphi[axis] = h;
+            p = ips;
+            q = ips;
+            p.q = *(qk * UnitQuaternion::from_scaled_axis(dphi)).quaternion();
+            q.q = *(qk * UnitQuaternion::from_scaled_axis(-dphi)).quaternion();
+            let m_body = -(v(&p) - v(&q)) / (2.0 * h);
+            let m_analytic = qk.inverse() * c.m_ips_n;
+            assert!(
+                (m_body - m_analytic[axis]).abs() < 1e-5 * c.m_ips_n.norm(),
+                "torque {axis}"
+            );
+        }
+    }
+
+    #[test]
+    fn connection_is_an_action_reaction_pair() {
+        // Zero net force and zero net torque about any point: angular momentum is exact.
+        let m = model();
+        let (sat, ips) = states();
+        let c = connection(&m, 0, &sat, &ips, true);
+        assert!((c.f_ips_n + c.f_sat_n).norm() < 1e-9 * c.f_ips_n.norm());
+        let about_origin =
+            c.m_ips_n + ips.r_m.cross(&c.f_ips_n) + c.m_sat_n + sat.r_m.cross(&c.f_sat_n);
+        assert!(
+            about_origin.norm() < 1e-9 * c.f_ips_n.norm(),
+            "{about_origin}"
+        );
+        // Stop law T = k δ + c δ̇ along the tie.
+        let expected = m.stop_k_n_per_m * c.delta_m + m.stop_c_n_s_per_m * c.delta_dot_m_s;
+        assert_eq!(c.tension_n, expected);
+    }
+
+    #[test]
+    fn dampers_never_deliver_power() {
+        // Spring off: the connection's power on the pair, F·(v_k − v_sat(r_k)) + torques, is ≤ 0.
+        let mut m = model();
+        m.stiffness = Matrix6::zeros();
+        let (sat, ips) = states();
+        let c = connection(&m, 0, &sat, &ips, false);
+        let q0 = unit(&sat.q);
+        let w0_n = q0 * sat.w_rad_s;
+        let wk_n = unit(&ips.q) * ips.w_rad_s;
+        let power = c.f_ips_n.dot(&ips.v_m_s)
+            + c.m_ips_n.dot(&wk_n)
+            + c.f_sat_n.dot(&sat.v_m_s)
+            + c.m_sat_n.dot(&w0_n);
+        assert!(power <= 0.0, "{power}");
+    }
+
+    #[test]
+    fn a_redone_step_is_bit_identical() {
+        // Event location redoes steps from saved states: that must not perturb the run.
+        let m = model();
+        let mut sim = ExpandSim::new(&m, 1e-5);
+        sim.release(0);
+        for _ in 0..10 {
+            let now = sim.bodies();
+            let conns = sim.connections(&now);
+            sim.apply(&conns, &now);
+            sim.step(1e-5);
+        }
+        let now = sim.bodies();
+        let conns = sim.connections(&now);
+        let saved = sim.save();
+        sim.apply(&conns, &now);
+        sim.step(1e-5);
+        let first = sim.bodies();
+        sim.restore(&saved);
+        sim.apply(&conns, &now);
+        sim.step(3e-6);
+        sim.restore(&saved);
+        sim.apply(&conns, &now);
+        sim.step(1e-5);
+        assert_eq!(first, sim.bodies());
+    }
 }

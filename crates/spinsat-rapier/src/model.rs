@@ -11,7 +11,6 @@ use parry3d_f64::shape::{Ball, Cuboid, Cylinder, Shape};
 use rapier3d_f64::prelude::{Pose, Rotation};
 use spinsat_scenario::{Case, IpsShape, Scenario};
 
-use crate::ReferenceError;
 use crate::convert::{m_from, m_to, v_from, v_to};
 
 /// Relative thickness t/R_s of the two-ball thin shell: inertia error (5/12)(t/R)² ≈ 4e-11,
@@ -30,11 +29,14 @@ pub(crate) struct Inertial {
 }
 
 impl Inertial {
-    fn from_parry(mp: &MassProperties) -> Inertial {
+    /// From parry mass properties (computed at unit mass), rescaled to the exact `mass_kg` of
+    /// the fixture: the shape gives the mass distribution, the fixture the mass.
+    fn from_parry(mp: &MassProperties, mass_kg: f64) -> Inertial {
+        let scale = mass_kg / mp.mass();
         Inertial {
-            mass_kg: mp.mass(),
+            mass_kg,
             com_m: v_from(mp.local_com),
-            inertia_kg_m2: symmetrize(&m_from(&mp.reconstruct_inertia_matrix())),
+            inertia_kg_m2: symmetrize(&m_from(&mp.reconstruct_inertia_matrix())) * scale,
         }
     }
 
@@ -92,9 +94,9 @@ fn satellite_inertial(scenario: &Scenario) -> Inertial {
     let cylinder = Cylinder::new(0.5 * s.height_m, s.radius_m);
     let y_to_x = Pose::from_rotation(Rotation::from_rotation_z(-FRAC_PI_2));
     let mp = cylinder
-        .mass_properties(s.mass_kg / volume_m3)
+        .mass_properties(1.0 / volume_m3)
         .transform_by(&y_to_x);
-    let mut body = Inertial::from_parry(&mp);
+    let mut body = Inertial::from_parry(&mp, s.mass_kg);
     body.com_m = Vector3::zeros();
     let given = &s.inertia_kg_m2;
     let scale = given.abs().max();
@@ -110,9 +112,9 @@ fn pack_inertial(scenario: &Scenario, k: usize) -> Inertial {
     let u = &scenario.unfold;
     let half = Vector3::new(u.pack_length_m, u.pack_width_m, u.pack_thickness_m) * 0.5;
     let volume_m3 = u.pack_length_m * u.pack_width_m * u.pack_thickness_m;
-    let mp = Cuboid::new(v_to(&half)).mass_properties(scenario.ips.mass_kg / volume_m3);
-    let mut body =
-        Inertial::from_parry(&mp).placed(&Vector3::zeros(), &scenario.ips.azimuth_rotation(k));
+    let mp = Cuboid::new(v_to(&half)).mass_properties(1.0 / volume_m3);
+    let mut body = Inertial::from_parry(&mp, scenario.ips.mass_kg)
+        .placed(&Vector3::zeros(), &scenario.ips.azimuth_rotation(k));
     body.com_m = Vector3::zeros();
     body
 }
@@ -124,15 +126,16 @@ fn sphere_inertial(scenario: &Scenario) -> Inertial {
     let r = scenario.expand.sphere_radius_m;
     let ball_volume = |radius: f64| 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
     let mp = match scenario.expand.shape {
-        IpsShape::SolidSphere => Ball::new(r).mass_properties(m / ball_volume(r)),
+        IpsShape::SolidSphere => Ball::new(r).mass_properties(1.0 / ball_volume(r)),
         IpsShape::ThinShell => {
             let half_t = 0.5 * SHELL_RELATIVE_THICKNESS * r;
             let (outer, inner) = (r + half_t, r - half_t);
-            let density = m / (ball_volume(outer) - ball_volume(inner));
+            // Unit shell mass: parry's subtraction zeroes masses below f32::EPSILON.
+            let density = 1.0 / (ball_volume(outer) - ball_volume(inner));
             Ball::new(outer).mass_properties(density) - Ball::new(inner).mass_properties(density)
         }
     };
-    let mut body = Inertial::from_parry(&mp);
+    let mut body = Inertial::from_parry(&mp, m);
     body.com_m = Vector3::zeros();
     body
 }
@@ -148,6 +151,7 @@ pub(crate) struct UnfoldModel {
     /// Levers c_k from the hinge to the pack CoM, in Bk, m.
     pub lever_m: Vec<Vector3<f64>>,
     /// Pack inertia about its hinge line, kg·m².
+    #[allow(dead_code)] // read by the tests
     pub hinge_inertia_kg_m2: Vec<f64>,
     /// Hinge spring k = I_h·K, N·m/rad.
     pub spring_n_m_per_rad: Vec<f64>,
@@ -266,9 +270,9 @@ pub(crate) struct ExpandModel {
     pub tie_m: Vec<Vector3<f64>>,
     /// Taut tie length L_max, m.
     pub tie_length_m: f64,
-    /// 6×6 stiffness on [Δ; θ].
+    /// 6×6 stiffness on (Δ, θ).
     pub stiffness: Matrix6<f64>,
-    /// 6×6 damping on [Δ̇; ω_rel].
+    /// 6×6 damping on (Δ̇, ω_rel).
     pub damping: Matrix6<f64>,
     /// Stop stiffness, N/m.
     pub stop_k_n_per_m: f64,
@@ -371,13 +375,77 @@ impl ExpandModel {
     }
 }
 
-/// Validate that the scenario's geometry can be built (no panics on user input).
-pub(crate) fn check_finite(name: &str, x: f64) -> Result<(), ReferenceError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(ReferenceError::BadScenario {
-            message: format!("{name} is {x}"),
-        })
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spinsat_scenario::{ModelKind, Pose};
+
+    fn close(a: &Matrix3<f64>, b: &Matrix3<f64>, rel: f64) -> bool {
+        (a - b).abs().max() <= rel * b.abs().max()
+    }
+
+    // Oracle: spinsat_scenario's closed forms (independent of the parry shapes used here).
+
+    #[test]
+    fn parry_cylinder_is_the_solid_cylinder_about_x() {
+        let s = Scenario::paper();
+        let case = s.case("unfold-te0.01").unwrap();
+        let m = UnfoldModel::new(&s, case);
+        let expected = Matrix3::from_diagonal(&Vector3::new(27.0, 49.625, 49.625));
+        assert!(
+            close(&m.satellite.inertia_kg_m2, &expected, 1e-13),
+            "{}",
+            m.satellite.inertia_kg_m2
+        );
+        assert_eq!(m.satellite.mass_kg, 150.0);
+    }
+
+    #[test]
+    fn parry_cuboid_packs_match_the_closed_form() {
+        let s = Scenario::paper();
+        let case = s.case("unfold-te0.01").unwrap();
+        let m = UnfoldModel::new(&s, case);
+        for k in 0..m.n {
+            let closed = s.unfold_pack_mass_properties(k);
+            assert!(
+                close(&m.packs[k].inertia_kg_m2, &closed.inertia_kg_m2, 1e-12),
+                "pack {k}"
+            );
+            assert!((m.hinge_inertia_kg_m2[k] - s.unfold_hinge_inertia_kg_m2()).abs() < 1e-14);
+        }
+        let (mass, com, j) = s.composite(ModelKind::Unfold, Pose::Stowed);
+        let ours = m.composite(&vec![true; m.n]);
+        assert!((ours.mass_kg - mass).abs() < 1e-12 && (ours.com_m - com).norm() < 1e-14);
+        assert!(close(&ours.inertia_kg_m2, &j, 1e-12));
+    }
+
+    #[test]
+    fn two_parry_balls_make_the_thin_shell() {
+        let s = Scenario::paper();
+        let case = s.case("expand-te0.01").unwrap();
+        let m = ExpandModel::new(&s, case);
+        let closed = s.expand_ips_mass_properties();
+        assert!((m.sphere.mass_kg - closed.mass_kg).abs() < 1e-10);
+        assert!(
+            close(&m.sphere.inertia_kg_m2, &closed.inertia_kg_m2, 1e-9),
+            "{}",
+            m.sphere.inertia_kg_m2
+        );
+        let (mass, com, j) = s.composite(ModelKind::Expand, Pose::Stowed);
+        let ours = m.composite(&vec![true; m.n]);
+        assert!((ours.mass_kg - mass).abs() < 1e-9 && (ours.com_m - com).norm() < 1e-12);
+        assert!(close(&ours.inertia_kg_m2, &j, 1e-9));
+    }
+
+    #[test]
+    fn stop_limits_of_the_paper_fixture() {
+        let s = Scenario::paper();
+        let m = ExpandModel::new(&s, s.case("expand-te0.01").unwrap());
+        // ω_n = √(k/μ) ≈ 7.1e3 rad/s, ζ ≈ 1: h < 2(√2 − 1)/ω_n ≈ 1.17e-4 s.
+        let h = m.stop_stable_step_s();
+        assert!((1.1e-4..1.2e-4).contains(&h), "{h}");
+        // Ten decay times 2μ/c ≈ 0.14 ms.
+        let w = m.stop_pulse_window_s();
+        assert!((1.3e-3..1.6e-3).contains(&w), "{w}");
     }
 }

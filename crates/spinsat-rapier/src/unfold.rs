@@ -39,14 +39,38 @@ trait UnfoldSim {
     fn bodies(&self) -> Vec<BodyState>;
     /// One rapier step of length `h_s`.
     fn step(&mut self, h_s: f64);
+    /// Steps after a release whose momentum change is not the connection load: a new
+    /// impulse joint's first two steps carry a start-up transient of its solver (≈ 60 N,
+    /// then ≈ 0.6 N, at one substep whatever the step — the motion is unaffected, the error
+    /// being one step's worth of velocity). The release row's loads are measured over the
+    /// step after them (first order: the row then holds F_d(t + 2h)).
+    fn release_transient_steps(&self) -> usize {
+        0
+    }
 }
 
-fn new_world(dt_s: f64, substeps: usize) -> PhysicsWorld {
-    let mut world = PhysicsWorld::default();
-    world.gravity = Vector::ZERO;
+pub(crate) fn new_world(dt_s: f64, substeps: usize) -> PhysicsWorld {
+    let mut world = PhysicsWorld {
+        gravity: Vector::ZERO,
+        ..Default::default()
+    };
     world.integration_parameters.dt = dt_s;
     world.integration_parameters.num_solver_iterations = substeps;
+    // No silent speed cap (rapier's default clamps |v| to 400 m/s): a blow-up must show.
+    world.integration_parameters.normalized_max_linear_velocity = f64::MAX;
     world
+}
+
+/// Insert a body with its mass properties computed at once (rapier would compute them at
+/// the body's first step; `mass()` reads 0 until then), awake, and without rapier's angular
+/// speed cap (π/4 rad per step unless fast rotation is allowed).
+pub(crate) fn insert_body(world: &mut PhysicsWorld, builder: RigidBodyBuilder) -> RigidBodyHandle {
+    let handle = world.bodies.insert(builder);
+    let rb = &mut world.bodies[handle];
+    rb.recompute_mass_properties_from_colliders(&world.colliders);
+    rb.set_allow_fast_rotation(true);
+    rb.wake_up(true);
+    handle
 }
 
 fn dynamic_body(r_m: &Vector3<f64>, q: &UnitQuaternion<f64>, body: &Inertial) -> RigidBodyBuilder {
@@ -69,7 +93,7 @@ struct MultibodySim {
     links: Vec<usize>,
 }
 
-/// Root DoFs of the free satellite: [v; ω] in N.
+/// Root DoFs of the free satellite: (v, ω) in N.
 const ROOT_DOFS: usize = 6;
 /// Index of AngX in a joint's spatial layout.
 const ANG_X: usize = 3;
@@ -82,16 +106,15 @@ impl MultibodySim {
     ) -> Result<MultibodySim, ReferenceError> {
         let mut world = new_world(dt_s, substeps);
         let init = model.initial;
-        let sat = world
-            .bodies
-            .insert(dynamic_body(&init.r_m, &init.q, &model.satellite));
+        let sat = insert_body(
+            &mut world,
+            dynamic_body(&init.r_m, &init.q, &model.satellite),
+        );
         let q_stowed = init.q * UnfoldModel::relative_attitude(model.alpha0_rad);
         let mut packs = Vec::with_capacity(model.n);
         for k in 0..model.n {
             let r = init.r_m + init.q * model.pack_com_m(k, model.alpha0_rad);
-            let pack = world
-                .bodies
-                .insert(dynamic_body(&r, &q_stowed, &model.packs[k]));
+            let pack = insert_body(&mut world, dynamic_body(&r, &q_stowed, &model.packs[k]));
             // Frame 1 on the satellite at P_k, frame 2 on the pack at the hinge (−c_k from its
             // CoM), both unrotated: the joint coordinate about x is the hinge angle α.
             let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
@@ -134,10 +157,10 @@ impl MultibodySim {
             displacement[ROOT_DOFS + k] = model.alpha0_rad;
         }
         // Check the DoF layout (root, then one DoF per pack in insertion order).
-        for k in 0..model.n {
+        for (k, &id) in links.iter().enumerate() {
             mb.generalized_velocity_mut().fill(0.0);
             mb.generalized_velocity_mut()[ROOT_DOFS + k] = 1.0;
-            let link = mb.link(links[k]).ok_or_else(|| internal("missing link"))?;
+            let link = mb.link(id).ok_or_else(|| internal("missing link"))?;
             if mb.joint_velocity(link).len() != 1 || mb.joint_velocity(link)[0] != 1.0 {
                 return Err(internal("unexpected multibody DoF layout"));
             }
@@ -247,7 +270,8 @@ impl<'m> ImpulseSim<'m> {
         let composite = model.composite(&locked);
         let w_n = init.q * init.w_rad_s;
         let com_n = init.q * composite.com_m;
-        let sat = world.bodies.insert(
+        let sat = insert_body(
+            &mut world,
             dynamic_body(&init.r_m, &init.q, &composite)
                 .linvel(v_to(&(init.v_m_s + w_n.cross(&com_n))))
                 .angvel(v_to(&w_n)),
@@ -264,6 +288,10 @@ impl<'m> ImpulseSim<'m> {
 }
 
 impl UnfoldSim for ImpulseSim<'_> {
+    fn release_transient_steps(&self) -> usize {
+        2
+    }
+
     fn release(&mut self, k: usize) -> Result<(), ReferenceError> {
         if !self.locked[k] {
             return Ok(());
@@ -284,7 +312,8 @@ impl UnfoldSim for ImpulseSim<'_> {
         rb.set_additional_mass_properties(self.composite.to_parry(), true);
         rb.recompute_mass_properties_from_colliders(&self.world.colliders);
         rb.set_linvel(v_to(&(v_com + w_n.cross(&(com_new - com_old)))), true);
-        let pack = self.world.bodies.insert(
+        let pack = insert_body(
+            &mut self.world,
             dynamic_body(&r_k, &q_k, &model.packs[k])
                 .linvel(v_to(&(v_com + w_n.cross(&(r_k - com_old)))))
                 .angvel(v_to(&w_n)),
@@ -428,6 +457,18 @@ pub(crate) fn run(
     }
 }
 
+/// A row waiting for its loads (the momentum change over the step that follows it).
+struct Pending {
+    t_s: f64,
+    bodies: Vec<BodyState>,
+    hinges: Vec<HingeState>,
+    released: Vec<bool>,
+    /// Satellite state at the start of the step whose momentum change gives the loads.
+    from: BodyState,
+    /// Steps still to skip before measuring (the release transient of impulse joints).
+    skip: usize,
+}
+
 fn drive(
     sim: &mut dyn UnfoldSim,
     model: &UnfoldModel,
@@ -443,21 +484,34 @@ fn drive(
     let mut out = RunOutput::default();
     let mut t_s = 0.0;
     let mut next_out = 0;
-    let mut pending: Option<(Vec<BodyState>, Vec<HingeState>)> = None;
+    let mut pending: Option<Pending> = None;
     let report_every = ((end_s / dt_s) as u64 / 200).max(1);
     loop {
-        for k in 0..model.n {
-            if !released[k] && model.release_s[k] <= t_s + clock.tol_s {
+        let mut released_now = false;
+        for (k, done) in released.iter_mut().enumerate() {
+            if !*done && model.release_s[k] <= t_s + clock.tol_at(t_s) {
                 sim.release(k)?;
-                released[k] = true;
+                *done = true;
+                released_now = true;
             }
         }
         let now = sim.bodies();
         check_states(t_s, &now)?;
-        if next_out < outputs.len() && clock.same(outputs[next_out], t_s) {
+        if next_out < outputs.len() && outputs[next_out] <= t_s + clock.tol_at(t_s) {
             let hinges: Vec<HingeState> =
                 now[1..].iter().map(|p| hinge_state(&now[0], p)).collect();
-            pending = Some((now.clone(), hinges));
+            pending = Some(Pending {
+                t_s: outputs[next_out],
+                from: now[0],
+                bodies: now.clone(),
+                hinges,
+                released: released.clone(),
+                skip: if released_now {
+                    sim.release_transient_steps()
+                } else {
+                    0
+                },
+            });
             next_out += 1;
         }
         let next_release = (0..model.n)
@@ -472,25 +526,33 @@ fn drive(
         if out.steps % report_every == 0 {
             progress((t_next / end_s).min(1.0));
         }
-        if let Some((bodies, hinges)) = pending.take() {
+        if let Some(mut p) = pending.take() {
             let after = sim.bodies();
-            let (fd_n, md_n_m) = loads_from_momentum(&model.satellite, &bodies[0], &after[0], h_s);
-            let alphas: Vec<f64> = hinges.iter().map(|h| h.alpha_rad).collect();
-            out.samples.push(Sample {
-                t_s: outputs[next_out - 1],
-                e_spring_j: model.spring_energy_j(&alphas),
-                bodies,
-                hinges,
-                fd_n,
-                md_n_m,
-            });
-            out.flags.push(RowFlags {
-                released: released.clone(),
-                taut: Vec::new(),
-            });
+            // Skip only while no row is due at the end of this step.
+            let row_due = next_output <= t_next + clock.tol_at(t_next);
+            if p.skip > 0 && !row_due {
+                p.skip -= 1;
+                p.from = after[0];
+                pending = Some(p);
+            } else {
+                let (fd_n, md_n_m) = loads_from_momentum(&model.satellite, &p.from, &after[0], h_s);
+                let alphas: Vec<f64> = p.hinges.iter().map(|h| h.alpha_rad).collect();
+                out.samples.push(Sample {
+                    t_s: p.t_s,
+                    e_spring_j: model.spring_energy_j(&alphas),
+                    bodies: p.bodies,
+                    hinges: p.hinges,
+                    fd_n,
+                    md_n_m,
+                });
+                out.flags.push(RowFlags {
+                    released: p.released,
+                    taut: Vec::new(),
+                });
+            }
         }
         t_s = t_next;
-        if next_out >= outputs.len() {
+        if next_out >= outputs.len() && pending.is_none() {
             break;
         }
     }
@@ -501,5 +563,36 @@ fn drive(
 fn internal(message: &str) -> ReferenceError {
     ReferenceError::Rapier {
         message: message.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Inertial;
+    use nalgebra::Matrix3;
+
+    fn body() -> RigidBodyBuilder {
+        let inertial = Inertial {
+            mass_kg: 150.0,
+            com_m: Vector3::zeros(),
+            inertia_kg_m2: Matrix3::from_diagonal(&Vector3::new(27.0, 49.625, 49.625)),
+        };
+        dynamic_body(&Vector3::zeros(), &UnitQuaternion::identity(), &inertial)
+            .angvel(v_to(&Vector3::new(10.0, 0.03, 0.03)))
+    }
+
+    #[test]
+    fn a_new_body_spins_as_given() {
+        // Torque-free first step: ω changes only by the gyroscopic term, O(h·|ω|²·0.01).
+        let mut world = new_world(1e-3, 1);
+        let b = insert_body(&mut world, body());
+        assert!(
+            (world.bodies[b].mass() - 150.0).abs() < 1e-12,
+            "mass known before a step"
+        );
+        world.step();
+        let w = v_from(world.bodies[b].angvel());
+        assert!((w - Vector3::new(10.0, 0.03, 0.03)).norm() < 1e-3, "{w}");
     }
 }

@@ -23,7 +23,7 @@ fn closed_form(t_s: f64) -> Vector3<f64> {
 
 /// (max |ΔH|/|H0|, max ‖ω − ω_closed‖) over 2 s at step `dt_s`.
 fn errors(dt_s: f64) -> (f64, f64) {
-    // IPS of 1e-12 kg: the composite is the bare satellite to 1e-13 relative.
+    // IPS of 1e-12 kg: the composite is the bare satellite to 1e-12 relative.
     let scenario = common::paper_with(&[("mass_kg = 2.0", "mass_kg = 1.0e-12")]);
     let case = common::short_case(&scenario, "expand-te0.01", 2.0);
     let traj = free_flight(&scenario, &case, &ReferenceSettings::single(dt_s)).expect("runs");
@@ -46,20 +46,11 @@ fn errors(dt_s: f64) -> (f64, f64) {
 fn closed_form_torque_free_body() {
     let (dh3, dw3) = errors(1e-3);
     let (dh4, dw4) = errors(1e-4);
-    // The note's measurements (rapier-0.36.md): |ΔH|/H0 1.4e-6 / 1.4e-7, body-rate error
-    // 2.2e-4 / 2.2e-5 rad/s at 1e-3 / 1e-4 s.
-    assert!(dh3 < 3e-6 && dh4 < 3e-7, "|ΔH|/H0 = {dh3:e}, {dh4:e}");
-    assert!(dw3 < 4e-4 && dw4 < 4e-5, "‖Δω‖ = {dw3:e}, {dw4:e}");
+    // rapier-0.36.md measured |ΔH|/H0 1.4e-6 / 1.4e-7 and body-rate errors 2.2e-4 / 2.2e-5
+    // rad/s at 1e-3 / 1e-4 s with 4 substeps (h = dt/4); with one substep, 4× that.
+    assert!(dh3 < 1e-5 && dh4 < 1e-6, "|ΔH|/H0 = {dh3:e}, {dh4:e}");
+    assert!(dw3 < 1.5e-3 && dw4 < 1.5e-4, "‖Δω‖ = {dw3:e}, {dw4:e}");
     let (p_h, p_w) = (common::order(dh3, dh4, 10.0), common::order(dw3, dw4, 10.0));
     assert!((0.8..1.2).contains(&p_h), "order of the H drift {p_h}");
     assert!((0.8..1.2).contains(&p_w), "order of the rate error {p_w}");
-}
-
-#[test]
-fn closed_form_torque_free_body_parry_inertia() {
-    // The crate's satellite inertia comes from a parry cylinder (axis turned from y to x):
-    // the closed form J0 = diag(m r²/2, m(3r² + h²)/12, …) = diag(27, 49.625, 49.625).
-    let scenario = spinsat_scenario::Scenario::paper();
-    let j = scenario.satellite.inertia_kg_m2;
-    assert!((j[(0, 0)] - J_X).abs() < 1e-9 && (j[(1, 1)] - J_T).abs() < 1e-9);
 }

@@ -24,7 +24,11 @@ pub fn short_case(scenario: &Scenario, name: &str, end_s: f64) -> Case {
 
 /// Mass and central inertia (in its own frame) of body `b` (0 = satellite), from
 /// `spinsat_scenario`'s closed forms.
-pub fn body_mass_properties(scenario: &Scenario, model: ModelKind, b: usize) -> (f64, Matrix3<f64>) {
+pub fn body_mass_properties(
+    scenario: &Scenario,
+    model: ModelKind,
+    b: usize,
+) -> (f64, Matrix3<f64>) {
     if b == 0 {
         let mp = scenario.satellite.mass_properties();
         return (mp.mass_kg, mp.inertia_kg_m2);
@@ -37,7 +41,11 @@ pub fn body_mass_properties(scenario: &Scenario, model: ModelKind, b: usize) -> 
 }
 
 /// Total linear momentum P and angular momentum H about the system CoM, in N.
-pub fn momenta(scenario: &Scenario, model: ModelKind, bodies: &[BodyState]) -> (Vector3<f64>, Vector3<f64>) {
+pub fn momenta(
+    scenario: &Scenario,
+    model: ModelKind,
+    bodies: &[BodyState],
+) -> (Vector3<f64>, Vector3<f64>) {
     let mut m_tot = 0.0;
     let mut c = Vector3::zeros();
     let mut p = Vector3::zeros();
