@@ -162,7 +162,8 @@ pub fn run(
             compare::fmt_sig(x, 3),
             if ok { "pass" } else { "FAIL" }
         );
-        if !(x <= verdict.worst) {
+        // NaN (an undefined ratio) counts as the worst.
+        if x.is_nan() || x > verdict.worst {
             verdict = Verdict { worst: x, what };
         }
     }

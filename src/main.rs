@@ -33,7 +33,11 @@ enum Command {
     Scenario(ScenarioCommand),
     /// Simulate one working condition with one model and write its trajectory CSV.
     Run(RunArgs),
-    /// Write the validation report (markdown + SVG figures) of every case.
+    /// Write the validation report: every case run with the coupled, paper, free-flight and
+    /// rapier reference models (cases in parallel), then DIR/validation.md with SVG
+    /// figures (the paper's Figs 6–13 and Table 2, the paper's claims against ours, the
+    /// conservation audit, the reference's convergence). Deterministic: the same inputs
+    /// give byte-identical files. The new report replaces DIR only once it is complete.
     Report(ReportArgs),
     /// Compare trajectory A (the model) with trajectory B (the reference): Table-2-style
     /// RMS tables of F_d, M_d and of the deviations from free flight, and the vector
@@ -236,6 +240,45 @@ fn run_reference(
     Ok(())
 }
 
+fn report(args: ReportArgs) -> Result<()> {
+    let s = load(&args.fixture)?;
+    let label = match &args.fixture.fixture {
+        Some(p) => p.display().to_string(),
+        None => "embedded fixtures/paper.toml".to_string(),
+    };
+    let start = std::time::Instant::now();
+    let multi = indicatif::MultiProgress::new();
+    let bars: Vec<_> = s
+        .cases
+        .iter()
+        .map(|c| multi.add(progress::bar(&c.name)))
+        .collect();
+    let conv_bar = multi.add(progress::bar("convergence"));
+    let (results, convergence) = rayon::join(
+        || spinsat::pipeline::run_all(&s, &|i, f| progress::set(&bars[i], f)),
+        || {
+            let t = spinsat::pipeline::convergence(&s);
+            conv_bar.finish_and_clear();
+            t
+        },
+    );
+    let (results, convergence) = (results?, convergence?);
+    for b in &bars {
+        b.finish_and_clear();
+    }
+    let files = spinsat::pipeline::report_files(&s, &results, &convergence, &label)?;
+    spinsat::pipeline::write_report(&args.out, &files)?;
+    let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
+    eprintln!(
+        "wrote {} ({} files, {:.2} MB) in {:.1} s",
+        args.out.join("validation.md").display(),
+        files.len(),
+        bytes as f64 / 1e6,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 fn golden(args: GoldenArgs) -> Result<()> {
     let s = load(&args.fixture)?;
     if matches!(args.kind, GoldenKind::Analytic | GoldenKind::All) {
@@ -302,12 +345,7 @@ fn main() -> ExitCode {
             load(&f).map(|s| print!("{}", show::render(&s)))
         }
         Command::Run(args) => run(args),
-        Command::Report(args) => load(&args.fixture).and_then(|_| {
-            anyhow::bail!(
-                "the validation report is not implemented yet (it will be written to {})",
-                args.out.display()
-            )
-        }),
+        Command::Report(args) => report(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,265 @@
+//! Every model on every case, and the validation report made from the runs.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use spinsat_compare::report::{CaseRuns, ReportFile, ReportInput};
+use spinsat_newton_euler::{Model, Settings};
+use spinsat_rapier::{ConvergenceTable, ReferenceSettings};
+use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
+
+/// The four models' trajectories of one case.
+pub struct CaseResult {
+    /// The case.
+    pub case: Case,
+    /// The exact Newton–Euler model.
+    pub coupled: Trajectory,
+    /// The published equations.
+    pub paper: Trajectory,
+    /// Every IPS locked.
+    pub free_flight: Trajectory,
+    /// The rapier reference at its default settings (Richardson pair).
+    pub reference: Trajectory,
+}
+
+/// Run the analytic models and the reference on `case`; `progress` gets the fraction
+/// done (the reference is nearly all of the work).
+pub fn run_case(
+    scenario: &Scenario,
+    case: &Case,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<CaseResult> {
+    let analytic = |model: Model| {
+        spinsat_newton_euler::simulate(scenario, case, model, &Settings::default())
+            .with_context(|| format!("{} model, case `{}`", model.as_str(), case.name))
+    };
+    let coupled = analytic(Model::Coupled)?;
+    let paper = analytic(Model::Paper)?;
+    let free_flight = analytic(Model::FreeFlight)?;
+    let reference = spinsat_rapier::simulate_with_progress(
+        scenario,
+        case,
+        &ReferenceSettings::default(),
+        &|f| progress(f),
+    )
+    .with_context(|| format!("reference model, case `{}`", case.name))?;
+    progress(1.0);
+    Ok(CaseResult {
+        case: case.clone(),
+        coupled,
+        paper,
+        free_flight,
+        reference,
+    })
+}
+
+/// [`run_case`] on every case of the scenario, in parallel; `progress(i, f)` reports case
+/// `i`. Results are in the fixture's order whatever the scheduling.
+pub fn run_all(
+    scenario: &Scenario,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<Vec<CaseResult>> {
+    scenario
+        .cases
+        .par_iter()
+        .enumerate()
+        .map(|(i, case)| run_case(scenario, case, &|f| progress(i, f)))
+        .collect()
+}
+
+/// Step sizes of the reference convergence study in the report: three decades for model
+/// U; for model E the stop's stability bound (1.16e-4 s) caps the coarsest step, and the
+/// finest is kept at 1e-5 s so the report stays within seconds (the crate's
+/// `examples/convergence.rs` adds 1e-6 s).
+pub fn convergence_steps(model: ModelKind) -> &'static [f64] {
+    match model {
+        ModelKind::Unfold => &[1e-3, 1e-4, 1e-5],
+        ModelKind::Expand => &[1e-4, 3e-5, 1e-5],
+    }
+}
+
+/// The reference convergence study on the first U and the first E case.
+pub fn convergence(scenario: &Scenario) -> Result<Vec<ConvergenceTable>> {
+    let cases: Vec<&Case> = [ModelKind::Unfold, ModelKind::Expand]
+        .iter()
+        .filter_map(|m| scenario.cases.iter().find(|c| c.model == *m))
+        .collect();
+    cases
+        .par_iter()
+        .map(|case| {
+            spinsat_rapier::convergence_study(scenario, case, convergence_steps(case.model))
+                .with_context(|| format!("reference convergence study, case `{}`", case.name))
+        })
+        .collect()
+}
+
+fn sig(x: f64) -> String {
+    spinsat_compare::fmt_sig(x, 3)
+}
+
+/// The convergence tables as markdown: step, rapier steps, errors, order — no wall times,
+/// so the report is byte-identical from run to run.
+pub fn convergence_markdown(tables: &[ConvergenceTable]) -> String {
+    let mut md = String::new();
+    for t in tables {
+        md += &format!(
+            "**{}** ({}): errors against {}.\n\n",
+            t.case,
+            t.model.as_str(),
+            t.reference
+        );
+        let e = t.model == ModelKind::Expand;
+        md += if e {
+            "| step (s) | rapier steps | e_ω NRMSE | order | impulse (rel) | peak (rel) | tightening (s) | F_d NRMSE | M_d NRMSE |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+        } else {
+            "| step (s) | rapier steps | e_ω NRMSE | order | max Δα (rad) | F_d NRMSE | M_d NRMSE |\n|---:|---:|---:|---:|---:|---:|---:|\n"
+        };
+        let row = |label: String, steps: String, r: &spinsat_rapier::Errors, order: String| {
+            if e {
+                format!(
+                    "| {label} | {steps} | {} | {order} | {} | {} | {} | {} | {} |\n",
+                    sig(r.e_omega_nrmse),
+                    sig(r.impulse_max_rel),
+                    sig(r.peak_max_rel),
+                    sig(r.tightening_max_s),
+                    sig(r.fd_nrmse),
+                    sig(r.md_nrmse)
+                )
+            } else {
+                format!(
+                    "| {label} | {steps} | {} | {order} | {} | {} | {} |\n",
+                    sig(r.e_omega_nrmse),
+                    sig(r.alpha_max_rad),
+                    sig(r.fd_nrmse),
+                    sig(r.md_nrmse)
+                )
+            }
+        };
+        for r in &t.rows {
+            md += &row(
+                sig(r.dt_s),
+                r.steps.to_string(),
+                &r.errors,
+                r.order.map_or("–".into(), |o| format!("{o:.2}")),
+            );
+        }
+        for r in &t.richardson {
+            md += &row(
+                format!("Richardson ({}, {})", sig(r.coarse_dt_s), sig(r.fine_dt_s)),
+                "–".into(),
+                &r.errors,
+                "–".into(),
+            );
+        }
+        md += "\n";
+    }
+    md
+}
+
+/// Version of `krate` as locked in Cargo.lock (compiled in).
+fn locked_version(krate: &str) -> String {
+    let lock = include_str!("../Cargo.lock");
+    let needle = format!("name = \"{krate}\"\nversion = \"");
+    lock.find(&needle)
+        .and_then(|i| lock[i + needle.len()..].split('"').next())
+        .unwrap_or("?")
+        .to_string()
+}
+
+/// Render the report files of `results`.
+pub fn report_files(
+    scenario: &Scenario,
+    results: &[CaseResult],
+    convergence: &[ConvergenceTable],
+    fixture_label: &str,
+) -> Result<Vec<ReportFile>> {
+    let r = ReferenceSettings::default();
+    let input = ReportInput {
+        scenario,
+        cases: results
+            .iter()
+            .map(|c| CaseRuns {
+                case: &c.case,
+                coupled: &c.coupled,
+                paper: &c.paper,
+                free_flight: &c.free_flight,
+                reference: &c.reference,
+            })
+            .collect(),
+        convergence_md: convergence_markdown(convergence),
+        settings: vec![
+            (
+                "analytic models".into(),
+                "adaptive Dormand–Prince 5(4), rtol 1e-12, atol 1e-13, max step 5 ms; releases as hard stops, stop tightening/slackening located as events".into(),
+            ),
+            (
+                "reference, model U".into(),
+                format!(
+                    "rapier multibody revolute joints, {} substep(s), Richardson extrapolation of steps {} s and {} s",
+                    r.substeps,
+                    sig(r.dt_s * r.richardson_ratio as f64),
+                    sig(r.dt_s)
+                ),
+            ),
+            (
+                "reference, model E".into(),
+                format!(
+                    "rapier free bodies with the connection forces applied each step, Richardson of steps {} s and {} s{}, stop pulses at step/{}",
+                    sig(r.expand_dt_s * r.richardson_ratio as f64),
+                    sig(r.expand_dt_s),
+                    if r.expand_richardson { "" } else { " (off)" },
+                    r.expand_pulse_refinement
+                ),
+            ),
+        ],
+        versions: ["rapier3d-f64", "parry3d-f64", "nalgebra", "plotters"]
+            .iter()
+            .map(|k| (k.to_string(), locked_version(k)))
+            .chain([("spinsat".to_string(), env!("CARGO_PKG_VERSION").to_string())])
+            .collect(),
+        fixture_label: fixture_label.into(),
+    };
+    Ok(spinsat_compare::report::render(&input)?)
+}
+
+/// Write the report into `dir` so that an interrupted run leaves the previous report
+/// intact: everything goes into a fresh sibling directory first, which then replaces
+/// `dir` by two renames.
+pub fn write_report(dir: &Path, files: &[ReportFile]) -> Result<()> {
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent)?;
+    let name = dir
+        .file_name()
+        .map_or("report".into(), |n| n.to_string_lossy().into_owned());
+    let staging = tempfile::Builder::new()
+        .prefix(&format!(".{name}.new-"))
+        .tempdir_in(&parent)?;
+    for f in files {
+        let path = staging.path().join(&f.path);
+        if let Some(p) = path.parent() {
+            std::fs::create_dir_all(p)?;
+        }
+        std::fs::write(&path, &f.bytes).with_context(|| format!("writing {}", path.display()))?;
+    }
+    let staged = staging.keep();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(0o755))?;
+    }
+    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+    if dir.exists() {
+        std::fs::rename(dir, &old)
+            .with_context(|| format!("moving the old {} aside", dir.display()))?;
+    }
+    std::fs::rename(&staged, dir)
+        .with_context(|| format!("moving the new report into {}", dir.display()))?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old)?;
+    }
+    Ok(())
+}
