@@ -430,6 +430,19 @@ fn simulate_expand(
         s.md_n_m = md;
         s.e_spring_j = e;
     }
+    // Inside a stop pulse the two runs are in different regimes for the few µs by which
+    // their tightenings differ, and an extrapolated row there mixes a taut state with a
+    // slack one (a tension before the tie is stretched). Those rows keep the fine run's
+    // values; outside the pulses the motion is smooth and the extrapolation holds.
+    for (p, c) in fine.pulses.iter().zip(&coarse.pulses) {
+        let t0 = p.t_start_s.min(c.t_start_s) - 2.0 * coarse_dt;
+        let t1 = p.t_end_s.max(c.t_end_s) + 2.0 * coarse_dt;
+        for (s, f) in samples.iter_mut().zip(&fine.samples) {
+            if s.t_s >= t0 && s.t_s <= t1 {
+                *s = f.clone();
+            }
+        }
+    }
     let mut r = reference(samples, &fine, steps, true);
     let ex = |f: f64, c: f64| (ratio * f - c) / (ratio - 1.0);
     for (p, c) in r.pulses.iter_mut().zip(&coarse.pulses) {

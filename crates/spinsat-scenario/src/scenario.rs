@@ -313,8 +313,12 @@ impl Case {
     }
 
     /// Extra output instants after an event at `t_event_s`: the event itself, then every
-    /// `event_step_s` for `event_window_s` (clipped to the horizon).
+    /// `event_step_s` for `event_window_s`, all clipped to the horizon (an event after
+    /// `end_s` gives none).
     pub fn event_output_times_s(&self, t_event_s: f64) -> Vec<f64> {
+        if t_event_s > self.end_s {
+            return Vec::new();
+        }
         let mut times = vec![t_event_s];
         if let Some(step) = self.event_step_s {
             let n = (self.event_window_s / step).round() as usize;
