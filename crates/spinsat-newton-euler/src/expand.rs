@@ -10,8 +10,8 @@ use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 use spinsat_scenario::{BodyState, Case, Sample, Scenario, Trajectory, body_name};
 
 use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
-use crate::ode::{self, HybridSystem, Stats};
-use crate::record::{Recorder, Sampler};
+use crate::ode::{HybridSystem, Stats};
+use crate::record::{Sampler, run_case};
 use crate::{Settings, SimError};
 
 const BODY: usize = 13;
@@ -472,23 +472,7 @@ pub(crate) fn run(
 ) -> Result<(Trajectory, Stats), SimError> {
     let mut sys = Expand::new(scenario, paper);
     let mut y = sys.initial_state(scenario);
-    let mut rec = Recorder::new(case, releases);
-    let mut release_at = |sys: &mut Expand, t: f64, y: &mut [f64]| {
-        for (k, &tk) in releases.iter().enumerate() {
-            if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
-                sys.release(y, k);
-            }
-        }
-    };
-    let stats = ode::integrate(
-        &mut sys,
-        settings.method,
-        0.0,
-        case.end_s,
-        &mut y,
-        releases,
-        &mut release_at,
-        &mut rec,
-    )?;
-    Ok((rec.trajectory, stats))
+    run_case(&mut sys, &mut y, case, releases, settings, |sys, k, y| {
+        sys.release(y, k)
+    })
 }

@@ -3,8 +3,8 @@
 
 use spinsat_scenario::{Case, Sample, Trajectory};
 
-use crate::SimError;
-use crate::ode::Output;
+use crate::ode::{self, HybridSystem, Output, Stats};
+use crate::{Settings, SimError};
 
 /// A model that can turn its state at `t` into a trajectory sample (body states, loads,
 /// spring energy), in its current mode.
@@ -71,4 +71,36 @@ impl<S: Sampler> Output<S> for Recorder<'_> {
             self.insert(te);
         }
     }
+}
+
+/// Integrate `sys` from `y` over `case`, releasing IPS k at `releases[k]` through
+/// `release(sys, k, y)` (several IPS released at the same instant are all released at
+/// that stop), and record the case's output grid.
+pub fn run_case<S: HybridSystem + Sampler>(
+    sys: &mut S,
+    y: &mut [f64],
+    case: &Case,
+    releases: &[f64],
+    settings: &Settings,
+    release: impl Fn(&mut S, usize, &mut [f64]),
+) -> Result<(Trajectory, Stats), SimError> {
+    let mut rec = Recorder::new(case, releases);
+    let mut release_at = |sys: &mut S, t: f64, y: &mut [f64]| {
+        for (k, &tk) in releases.iter().enumerate() {
+            if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
+                release(sys, k, y);
+            }
+        }
+    };
+    let stats = ode::integrate(
+        sys,
+        settings.method,
+        0.0,
+        case.end_s,
+        y,
+        releases,
+        &mut release_at,
+        &mut rec,
+    )?;
+    Ok((rec.trajectory, stats))
 }

@@ -8,8 +8,8 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use spinsat_scenario::{BodyState, Case, HingeState, Sample, Scenario, Trajectory, body_name};
 
 use crate::kin::{self, cholesky_solve, quat_rate, set_quat, set_v3, v3};
-use crate::ode::{self, HybridSystem, Stats};
-use crate::record::{Recorder, Sampler};
+use crate::ode::{HybridSystem, Stats};
+use crate::record::{Sampler, run_case};
 use crate::{Settings, SimError};
 
 const R0: usize = 0;
@@ -103,6 +103,18 @@ impl Unfold {
                 alpha_ddot: vec![0.0; n],
                 ..Accel::default()
             },
+        }
+    }
+
+    /// Free hinge k: it becomes a degree of freedom (numbered in IPS order).
+    fn release(&mut self, k: usize) {
+        self.released[k] = true;
+        let mut next = 0;
+        for k in 0..self.n {
+            self.dof[k] = self.released[k].then(|| {
+                next += 1;
+                next - 1
+            });
         }
     }
 
@@ -404,32 +416,7 @@ pub(crate) fn run(
 ) -> Result<(Trajectory, Stats), SimError> {
     let mut sys = Unfold::new(scenario, paper);
     let mut y = sys.initial_state(scenario);
-    let mut rec = Recorder::new(case, releases);
-    // Releases in order: the k-th stop releases IPS k. Several IPS released at the same
-    // instant (te = 0) are all released at that stop.
-    let mut release_at = |sys: &mut Unfold, t: f64, _y: &mut [f64]| {
-        for (k, &tk) in releases.iter().enumerate() {
-            if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
-                sys.released[k] = true;
-            }
-        }
-        let mut next = 0;
-        for k in 0..sys.n {
-            sys.dof[k] = sys.released[k].then(|| {
-                next += 1;
-                next - 1
-            });
-        }
-    };
-    let stats = ode::integrate(
-        &mut sys,
-        settings.method,
-        0.0,
-        case.end_s,
-        &mut y,
-        releases,
-        &mut release_at,
-        &mut rec,
-    )?;
-    Ok((rec.trajectory, stats))
+    run_case(&mut sys, &mut y, case, releases, settings, |sys, k, _| {
+        sys.release(k)
+    })
 }
