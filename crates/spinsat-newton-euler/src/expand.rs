@@ -74,6 +74,36 @@ struct Rel {
     drot: Matrix3<f64>,
     /// ρ_k = R0ᵀ (r_k − r_0).
     rho: Vector3<f64>,
+    /// R_k (Bk → N).
+    rkm: Matrix3<f64>,
+}
+
+/// The satellite's kinematics at one state, computed once per evaluation: every
+/// connection needs R0 and its transpose, which were formed per connection and again per
+/// stop (callgrind: 5 % of the instructions of a model-E run at rtol 1e-8).
+struct Sat {
+    r: Vector3<f64>,
+    v: Vector3<f64>,
+    w: Vector3<f64>,
+    q: UnitQuaternion<f64>,
+    /// R0 (B0 → N) and R0ᵀ.
+    rm: Matrix3<f64>,
+    rt: Matrix3<f64>,
+}
+
+impl Sat {
+    fn new(y: &[f64]) -> Sat {
+        let q = kin::unit(y, Q);
+        let rm = *q.to_rotation_matrix().matrix();
+        Sat {
+            r: v3(y, R),
+            v: v3(y, V),
+            w: v3(y, W),
+            q,
+            rm,
+            rt: rm.transpose(),
+        }
+    }
 }
 
 /// Stop state of IPS k.
@@ -147,21 +177,17 @@ impl Expand {
         set_v3(y, b + W, &w0);
     }
 
-    fn relative(&self, y: &[f64], k: usize) -> Rel {
+    fn relative(&self, sat: &Sat, y: &[f64], k: usize) -> Rel {
         let b = Expand::base(k);
-        let q0 = kin::unit(y, Q);
         let qk = kin::unit(y, b + Q);
-        let r0m = q0.to_rotation_matrix();
-        let rkm = qk.to_rotation_matrix();
-        let dq = q0.inverse() * qk;
-        let drot = (r0m.inverse() * rkm).into_inner();
-        let d_n = v3(y, b + R) - v3(y, R);
-        let rho = r0m.inverse() * d_n;
+        let rkm = *qk.to_rotation_matrix().matrix();
+        let dq = sat.q.inverse() * qk;
+        let drot = sat.rt * rkm;
+        let rho = sat.rt * (v3(y, b + R) - sat.r);
         let delta = drot.transpose() * (rho - self.anchor[k]);
-        let w0 = v3(y, W);
-        let rel_v_n = v3(y, b + V) - v3(y, V) - r0m * w0.cross(&rho);
-        let delta_dot = rkm.inverse() * rel_v_n;
-        let w_rel = v3(y, b + W) - drot.transpose() * w0;
+        let rel_v_n = v3(y, b + V) - sat.v - sat.rm * sat.w.cross(&rho);
+        let delta_dot = rkm.transpose() * rel_v_n;
+        let w_rel = v3(y, b + W) - drot.transpose() * sat.w;
         let dqh = if dq.w < 0.0 {
             -dq.into_inner()
         } else {
@@ -176,18 +202,17 @@ impl Expand {
             w_rel,
             drot,
             rho,
+            rkm,
         }
     }
 
-    fn tie_state(&self, y: &[f64], k: usize) -> Tie {
+    fn tie_state(&self, sat: &Sat, y: &[f64], k: usize) -> Tie {
         let b = Expand::base(k);
-        let q0 = kin::unit(y, Q);
-        let w0 = v3(y, W);
-        let a_n = v3(y, R) + q0 * self.tie[k];
+        let a_n = sat.r + sat.rm * self.tie[k];
         let u = v3(y, b + R) - a_n;
         let s = u.norm();
         let u = if s > 0.0 { u / s } else { Vector3::x() };
-        let va = v3(y, V) + q0 * w0.cross(&self.tie[k]);
+        let va = sat.v + sat.rm * sat.w.cross(&self.tie[k]);
         Tie {
             u,
             stretch_m: s - self.tie_len,
@@ -225,12 +250,10 @@ impl Expand {
         self.k_stop * tie.stretch_m + self.c_stop * tie.rate_m_s
     }
 
-    fn link(&self, y: &[f64], k: usize) -> Link {
-        let rel = self.relative(y, k);
+    fn link(&self, sat: &Sat, y: &[f64], k: usize) -> Link {
+        let rel = self.relative(sat, y, k);
         let (f_bk, m_bk, _) = self.spring(&rel);
-        let q0 = kin::unit(y, Q);
-        let qk = kin::unit(y, Expand::base(k) + Q);
-        let mut force_n = qk * f_bk;
+        let mut force_n = rel.rkm * f_bk;
         let f_b0 = rel.drot * f_bk;
         let mut sat_force_b0 = -f_b0;
         let mut sat_torque_b0 = if self.paper {
@@ -239,10 +262,10 @@ impl Expand {
             -(rel.drot * m_bk) - rel.rho.cross(&f_b0)
         };
         if self.taut[k] {
-            let tie = self.tie_state(y, k);
+            let tie = self.tie_state(sat, y, k);
             let t = self.tension(&tie);
             force_n -= tie.u * t;
-            let on_sat_b0 = q0.inverse() * (tie.u * t);
+            let on_sat_b0 = sat.rt * (tie.u * t);
             sat_force_b0 += on_sat_b0;
             if !self.paper {
                 sat_torque_b0 += self.tie[k].cross(&on_sat_b0);
@@ -258,11 +281,12 @@ impl Expand {
 
     fn evaluate(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
         let w0 = v3(y, W);
+        let sat = Sat::new(y);
         let mut f0 = Vector3::zeros();
         let mut t0 = Vector3::zeros();
         for k in 0..self.n {
             self.links[k] = if self.released[k] {
-                let l = self.link(y, k);
+                let l = self.link(&sat, y, k);
                 f0 += l.sat_force_b0;
                 t0 += l.sat_torque_b0;
                 Some(l)
@@ -318,7 +342,7 @@ impl Expand {
 
     /// Switching function of the stop of IPS k: min(k δ, k δ + c δ̇), positive iff taut.
     fn tie_switch(&self, y: &[f64], k: usize) -> f64 {
-        let tie = self.tie_state(y, k);
+        let tie = self.tie_state(&Sat::new(y), y, k);
         let kd = self.k_stop * tie.stretch_m;
         kd.min(kd + self.c_stop * tie.rate_m_s)
     }
@@ -434,9 +458,10 @@ impl Sampler for Expand {
         self.evaluate(t, &y)?;
         let mut energy = 0.0;
         for k in 0..self.n {
-            let (_, _, v) = self.spring(&self.relative(&y, k));
+            let sat = Sat::new(&y);
+            let (_, _, v) = self.spring(&self.relative(&sat, &y, k));
             energy += v;
-            let tie = self.tie_state(&y, k);
+            let tie = self.tie_state(&sat, &y, k);
             if tie.stretch_m > 0.0 {
                 energy += 0.5 * self.k_stop * tie.stretch_m * tie.stretch_m;
             }
