@@ -750,11 +750,11 @@ fn audit_section(o: &mut String, d: &CaseData<'_>) -> Vec<(Role, bool)> {
                     }
                     cells.push(format!(
                         "{} {}",
-                        fmt_sig(v.measured, 3),
+                        fmt_drift(v.measured),
                         if v.pass { "✓" } else { "✗" }
                     ));
                 }
-                None => cells.push(fmt_sig(a.value(m, Scale::Absolute), 3)),
+                None => cells.push(fmt_drift(a.value(m, Scale::Absolute))),
             }
         }
         let verdict = if failed.is_empty() {
@@ -767,8 +767,8 @@ fn audit_section(o: &mut String, d: &CaseData<'_>) -> Vec<(Role, bool)> {
             "| {} | {} | {} | {} | {verdict} |",
             role.name(),
             cells.join(" | "),
-            fmt_sig(a.energy_drift_rel(), 3),
-            fmt_sig(a.spring_mismatch_rel(), 3),
+            fmt_drift(a.energy_drift_rel()),
+            fmt_drift(a.spring_mismatch_rel()),
         );
         verdicts.push((*role, failed.is_empty()));
     }
@@ -1191,6 +1191,17 @@ fn summary_section(o: &mut String, data: &[CaseData<'_>], summaries: &[CaseSumma
         }
     }
     let _ = writeln!(o);
+}
+
+/// A relative drift as text: below 1e-12 it is round-off, whose digits depend on the
+/// machine's libm (FMA or not), so only its bucket is printed and the report stays
+/// byte-identical across machines.
+fn fmt_drift(x: f64) -> String {
+    if x.abs() < 1e-12 {
+        "<1e-12".into()
+    } else {
+        fmt_sig(x, 3)
+    }
 }
 
 /// Renders the report: `validation.md` first, then every figure it links, in the order
