@@ -21,14 +21,14 @@
 //! effective mass; a rope/limit joint is a soft constraint, not k_stop δ + c_stop δ̇. Applied
 //! forces reproduce the law exactly; the only error left is the time step's.
 
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 use rapier3d_f64::prelude::{PhysicsWorld, Pose, RigidBodyBuilder, RigidBodyHandle, Vector};
 use spinsat_scenario::{BodyState, Case, Sample};
 
 use crate::ReferenceError;
-use crate::convert::{pose, q_from, uq_from, v_from, v_to};
+use crate::convert::{pose, uq_from, v_from, v_to};
 use crate::model::{ExpandModel, Inertial};
-use crate::run::{Pulse, RowFlags, RunOutput, StopEvent, body_state, check_states, unit};
+use crate::run::{Pulse, RowFlags, RunOutput, StopEvent, check_states, composite_states, unit};
 use crate::schedule::{Clock, insert_times};
 use crate::unfold::{insert_body, new_world};
 
@@ -271,44 +271,13 @@ impl<'m> ExpandSim<'m> {
 
     fn bodies(&self) -> Vec<BodyState> {
         let model = self.model;
-        let rb = &self.world.bodies[self.sat];
-        let r0 = v_from(rb.translation());
-        let q0 = uq_from(*rb.rotation());
-        let w_n = v_from(rb.angvel());
-        let w_b = q0.inverse() * w_n;
-        let com = r0 + q0 * self.composite.com_m;
-        let v_com = v_from(rb.linvel());
-        let point_velocity = |p: &Vector3<f64>| v_com + w_n.cross(&(p - com));
-        let mut out = vec![body_state(
-            r0,
-            point_velocity(&r0),
-            q_from(*rb.rotation()),
-            w_b,
-        )];
-        for k in 0..model.n {
-            match self.ips[k] {
-                Some(h) => {
-                    let rb = &self.world.bodies[h];
-                    let qk = uq_from(*rb.rotation());
-                    out.push(body_state(
-                        v_from(rb.translation()),
-                        v_from(rb.linvel()),
-                        q_from(*rb.rotation()),
-                        qk.inverse() * v_from(rb.angvel()),
-                    ));
-                }
-                None => {
-                    let r_k = r0 + q0 * model.stowed_m[k];
-                    out.push(body_state(
-                        r_k,
-                        point_velocity(&r_k),
-                        q_from(*rb.rotation()),
-                        w_b,
-                    ));
-                }
-            }
-        }
-        out
+        composite_states(
+            &self.world,
+            self.sat,
+            &self.composite.com_m,
+            &self.ips,
+            |k| (model.stowed_m[k], UnitQuaternion::identity()),
+        )
     }
 
     /// Connection of every released IPS at the current state and regime.
@@ -684,6 +653,7 @@ fn illinois(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::body_state;
     use nalgebra::{Matrix6, UnitQuaternion};
     use spinsat_scenario::Scenario;
 

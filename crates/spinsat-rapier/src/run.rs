@@ -69,6 +69,59 @@ pub(crate) fn body_state(
     }
 }
 
+/// Body states of a satellite that carries its locked IPS as one rapier body `sat` (whose
+/// CoM sits at `com_b0_m` in B0), followed by one state per IPS: a free IPS is its own
+/// rapier body (`free[k]`), a locked one sits at `locked_pose(k)` = (CoM ρ_k in B0,
+/// attitude δq_k relative to B0) and moves with the composite.
+pub(crate) fn composite_states(
+    world: &rapier3d_f64::prelude::PhysicsWorld,
+    sat: rapier3d_f64::prelude::RigidBodyHandle,
+    com_b0_m: &Vector3<f64>,
+    free: &[Option<rapier3d_f64::prelude::RigidBodyHandle>],
+    locked_pose: impl Fn(usize) -> (Vector3<f64>, UnitQuaternion<f64>),
+) -> Vec<BodyState> {
+    use crate::convert::{q_from, uq_from, v_from};
+    let rb = &world.bodies[sat];
+    let r0 = v_from(rb.translation());
+    let q0 = uq_from(*rb.rotation());
+    let w_n = v_from(rb.angvel());
+    let w_b = q0.inverse() * w_n;
+    let com = r0 + q0 * com_b0_m;
+    let v_com = v_from(rb.linvel());
+    let point_velocity = |p: &Vector3<f64>| v_com + w_n.cross(&(p - com));
+    let mut out = vec![body_state(
+        r0,
+        point_velocity(&r0),
+        q_from(*rb.rotation()),
+        w_b,
+    )];
+    for (k, handle) in free.iter().enumerate() {
+        match handle {
+            Some(h) => {
+                let rb = &world.bodies[*h];
+                let qk = uq_from(*rb.rotation());
+                out.push(body_state(
+                    v_from(rb.translation()),
+                    v_from(rb.linvel()),
+                    q_from(*rb.rotation()),
+                    qk.inverse() * v_from(rb.angvel()),
+                ));
+            }
+            None => {
+                let (rho, dq) = locked_pose(k);
+                let r_k = r0 + q0 * rho;
+                out.push(body_state(
+                    r_k,
+                    point_velocity(&r_k),
+                    *(q0 * dq).quaternion(),
+                    dq.inverse() * w_b,
+                ));
+            }
+        }
+    }
+    out
+}
+
 /// The attitude of a stored body state as a unit quaternion.
 pub(crate) fn unit(q: &Quaternion<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(*q)

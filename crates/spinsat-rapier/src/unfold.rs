@@ -28,7 +28,7 @@ use spinsat_scenario::{BodyState, HingeState, Sample};
 use crate::ReferenceError;
 use crate::convert::{pose, q_from, uq_from, v_from, v_to};
 use crate::model::{Inertial, UnfoldModel};
-use crate::run::{RowFlags, RunOutput, body_state, check_states, unit};
+use crate::run::{RowFlags, RunOutput, body_state, check_states, composite_states, unit};
 use crate::schedule::Clock;
 
 /// A model-U world that can be stepped.
@@ -340,45 +340,18 @@ impl UnfoldSim for ImpulseSim<'_> {
 
     fn bodies(&self) -> Vec<BodyState> {
         let model = self.model;
-        let rb = &self.world.bodies[self.sat];
-        let r0 = v_from(rb.translation());
-        let q0 = uq_from(*rb.rotation());
-        let w_n = v_from(rb.angvel());
-        let w_b = q0.inverse() * w_n;
-        let com = r0 + q0 * self.composite.com_m;
-        let v_com = v_from(rb.linvel());
-        let point_velocity = |p: &Vector3<f64>| v_com + w_n.cross(&(p - com));
-        let mut out = vec![body_state(
-            r0,
-            point_velocity(&r0),
-            q_from(*rb.rotation()),
-            w_b,
-        )];
-        for k in 0..model.n {
-            match self.packs[k] {
-                Some(h) => {
-                    let rb = &self.world.bodies[h];
-                    let qk = uq_from(*rb.rotation());
-                    out.push(body_state(
-                        v_from(rb.translation()),
-                        v_from(rb.linvel()),
-                        q_from(*rb.rotation()),
-                        qk.inverse() * v_from(rb.angvel()),
-                    ));
-                }
-                None => {
-                    let r_k = r0 + q0 * model.pack_com_m(k, model.alpha0_rad);
-                    let q_k = q0 * UnfoldModel::relative_attitude(model.alpha0_rad);
-                    out.push(body_state(
-                        r_k,
-                        point_velocity(&r_k),
-                        *q_k.quaternion(),
-                        UnfoldModel::relative_attitude(model.alpha0_rad).inverse() * w_b,
-                    ));
-                }
-            }
-        }
-        out
+        composite_states(
+            &self.world,
+            self.sat,
+            &self.composite.com_m,
+            &self.packs,
+            |k| {
+                (
+                    model.pack_com_m(k, model.alpha0_rad),
+                    UnfoldModel::relative_attitude(model.alpha0_rad),
+                )
+            },
+        )
     }
 
     fn step(&mut self, h_s: f64) {
