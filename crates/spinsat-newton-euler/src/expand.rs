@@ -6,7 +6,7 @@
 //! after release it is a free body acted on by its 6-DOF spring–damper and its
 //! tension-only stop. The stop's tightening and slackening are located as events.
 
-use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix3, Matrix6, U6, UnitQuaternion, Vector3, Vector6};
 use spinsat_scenario::{BodyState, Case, Sample, Scenario, Trajectory, body_name};
 
 use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
@@ -53,6 +53,9 @@ pub(crate) struct Expand {
     c_stop: f64,
     released: Vec<bool>,
     taut: Vec<bool>,
+    /// Cholesky factor of the 6×6 mass matrix of the satellite with its locked IPS (None
+    /// if singular); refreshed at every release.
+    locked_factor: Option<Cholesky<f64, U6>>,
     // Results of the last evaluation.
     a0: Vector3<f64>,
     w0_dot: Vector3<f64>,
@@ -68,6 +71,8 @@ struct Rel {
     /// Vector part of δq (hemisphere w ≥ 0) and its scalar part: the paper's coordinate.
     dq_vec: Vector3<f64>,
     dq_w: f64,
+    /// δq itself (for J_r⁻ᵀ without trigonometry).
+    dq: UnitQuaternion<f64>,
     delta_dot: Vector3<f64>,
     w_rel: Vector3<f64>,
     /// δR_k (Bk → B0).
@@ -118,7 +123,7 @@ impl Expand {
     pub(crate) fn new(s: &Scenario, paper: bool) -> Expand {
         let n = s.ips.count;
         let ips = s.expand_ips_mass_properties();
-        Expand {
+        let mut e = Expand {
             paper,
             n,
             m0: s.satellite.mass_kg,
@@ -139,12 +144,15 @@ impl Expand {
             c_stop: s.expand.stop_damping_n_s_per_m,
             released: vec![false; n],
             taut: vec![false; n],
+            locked_factor: None,
             a0: Vector3::zeros(),
             w0_dot: Vector3::zeros(),
             fd: Vector3::zeros(),
             md: Vector3::zeros(),
             links: (0..n).map(|_| None).collect(),
-        }
+        };
+        e.refresh_locked_factor();
+        e
     }
 
     fn base(k: usize) -> usize {
@@ -198,6 +206,7 @@ impl Expand {
             theta: kin::log(&dq),
             dq_vec: dqh.imag(),
             dq_w: dqh.w,
+            dq,
             delta_dot,
             w_rel,
             drot,
@@ -240,8 +249,9 @@ impl Expand {
             let g_t: Vector3<f64> = g.fixed_rows::<3>(3).into();
             let d = self.damp * stack(&rel.delta_dot, &rel.w_rel);
             let force = -g_d - d.fixed_rows::<3>(0);
-            let torque =
-                rel.delta.cross(&g_d) - kin::jr_inv_t(&rel.theta) * g_t - d.fixed_rows::<3>(3);
+            let torque = rel.delta.cross(&g_d)
+                - kin::jr_inv_t_mul(&rel.dq, &rel.theta, &g_t)
+                - d.fixed_rows::<3>(3);
             (force, torque, 0.5 * x.dot(&g))
         }
     }
@@ -294,35 +304,21 @@ impl Expand {
                 None
             };
         }
-        // Satellite plus locked IPS: one rigid body, unknowns (R0ᵀ v̇0, ω̇0).
-        let mut m = Matrix6::zeros();
-        let mut rhs = Vector6::zeros();
-        let mut m_lin = self.m0;
-        let mut coupling = Matrix3::zeros();
-        let mut j_c = self.j0;
+        // Satellite plus locked IPS: one rigid body, unknowns (R0ᵀ v̇0, ω̇0). Its mass
+        // matrix changes only at a release, so its factor is kept (`locked_factor`).
         let mut rhs_v = f0;
         let mut rhs_w = t0 - w0.cross(&(self.j0 * w0));
         for k in (0..self.n).filter(|&k| !self.released[k]) {
             let rho = self.stowed[k];
-            let rx = kin::skew(&rho);
             let b = w0.cross(&w0.cross(&rho));
-            m_lin += self.mk;
-            coupling += rx * self.mk;
-            j_c += self.jk + rx.transpose() * rx * self.mk;
             rhs_v -= b * self.mk;
             rhs_w -= rho.cross(&b) * self.mk + w0.cross(&(self.jk * w0));
         }
-        m.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Matrix3::identity() * m_lin));
-        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-coupling));
-        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&coupling);
-        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&j_c);
-        rhs.fixed_rows_mut::<3>(0).copy_from(&rhs_v);
-        rhs.fixed_rows_mut::<3>(3).copy_from(&rhs_w);
-        let sol = m
-            .cholesky()
+        let sol = self
+            .locked_factor
+            .as_ref()
             .ok_or(SimError::Singular { t_s: t })?
-            .solve(&rhs);
+            .solve(&stack(&rhs_v, &rhs_w));
         self.a0 = sol.fixed_rows::<3>(0).into();
         self.w0_dot = sol.fixed_rows::<3>(3).into();
         // Disturbance: connection loads on the satellite, lock loads of locked IPS.
@@ -347,9 +343,32 @@ impl Expand {
         kd.min(kd + self.c_stop * tie.rate_m_s)
     }
 
+    /// Factor the mass matrix of the satellite with its locked IPS rigidly attached, for
+    /// the unknowns (R0ᵀ v̇0, ω̇0): [m I, −Σ m_k[ρ_k]×; Σ m_k[ρ_k]×, J_c], symmetric
+    /// (−[ρ]× = [ρ]×ᵀ) and positive definite.
+    fn refresh_locked_factor(&mut self) {
+        let mut m_lin = self.m0;
+        let mut coupling = Matrix3::zeros();
+        let mut j_c = self.j0;
+        for k in (0..self.n).filter(|&k| !self.released[k]) {
+            let rx = kin::skew(&self.stowed[k]);
+            m_lin += self.mk;
+            coupling += rx * self.mk;
+            j_c += self.jk + rx.transpose() * rx * self.mk;
+        }
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * m_lin));
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-coupling));
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&coupling);
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&j_c);
+        self.locked_factor = m.cholesky();
+    }
+
     fn release(&mut self, y: &mut [f64], k: usize) {
         self.attach(y, k);
         self.released[k] = true;
+        self.refresh_locked_factor();
         self.taut[k] = self.tie_switch(y, k) > 0.0;
     }
 }

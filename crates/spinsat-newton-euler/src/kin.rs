@@ -89,44 +89,27 @@ pub fn jr_inv_t(theta: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() - k * 0.5 + k * k * c
 }
 
-/// Solve A x = b in place for a symmetric positive definite `n`×`n` A stored row-major in
-/// `a` (overwritten by its Cholesky factor); `b` becomes x. Returns false if A is not
-/// positive definite. Hand-written because nalgebra's `Cholesky` consumes an owned
-/// matrix: for the dynamic sizes here that is an allocation per derivative evaluation.
-pub fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    true
+/// J_r⁻ᵀ(θ) g without forming the matrix, for θ = log(q) (q in the hemisphere w ≥ 0):
+/// g − ½ θ × g + c θ × (θ × g). The coefficient c = 1/θ² − (1 + cos θ)/(2θ sin θ) is
+/// taken from the quaternion that θ came from, 1/θ² − w/(2θ|v|) (half-angle identities),
+/// so the derivative evaluation of model E calls no trigonometry here; below θ = 1e-2 its
+/// series 1/12 + θ²/720 + θ⁴/30240 (next term θ⁶/1.2e6 < 1e-18) avoids the cancellation.
+pub fn jr_inv_t_mul(
+    q: &UnitQuaternion<f64>,
+    theta: &Vector3<f64>,
+    g: &Vector3<f64>,
+) -> Vector3<f64> {
+    let a = theta.norm();
+    let c = if a < 1e-2 {
+        let a2 = a * a;
+        1.0 / 12.0 + a2 / 720.0 + a2 * a2 / 30240.0
+    } else {
+        let w = q.w.abs();
+        let s = q.imag().norm();
+        1.0 / (a * a) - w / (2.0 * a * s)
+    };
+    let tg = theta.cross(g);
+    g - tg * 0.5 + theta.cross(&tg) * c
 }
 
 #[cfg(test)]
@@ -158,19 +141,18 @@ mod tests {
     }
 
     #[test]
-    fn closed_form_cholesky_solves_spd_system() {
-        let m = nalgebra::Matrix4::new(
-            4.0, 1.0, 0.5, 0.0, 1.0, 3.0, 0.2, 0.1, 0.5, 0.2, 2.0, 0.3, 0.0, 0.1, 0.3, 1.0,
-        );
-        let x = nalgebra::Vector4::new(1.0, -2.0, 0.5, 3.0);
-        let b = m * x;
-        let mut a: Vec<f64> = (0..16).map(|k| m[(k / 4, k % 4)]).collect();
-        let mut bb: Vec<f64> = b.iter().copied().collect();
-        assert!(cholesky_solve(&mut a, &mut bb, 4));
-        for i in 0..4 {
-            assert_relative_eq!(bb[i], x[i], epsilon = 1e-13);
+    fn closed_form_jr_inv_t_mul_equals_the_matrix_form() {
+        let g = Vector3::new(0.7, -0.2, 1.3);
+        let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+        for angle in [0.0, 1e-9, 1e-4, 9.99e-3, 1.001e-2, 0.3, 2.0, 3.1] {
+            let q = UnitQuaternion::from_scaled_axis(axis * angle);
+            let theta = log(&q);
+            assert_relative_eq!(
+                jr_inv_t_mul(&q, &theta, &g),
+                jr_inv_t(&theta) * g,
+                epsilon = 1e-13,
+                max_relative = 1e-12
+            );
         }
-        let mut not_pd = vec![1.0, 2.0, 2.0, 1.0];
-        assert!(!cholesky_solve(&mut not_pd, &mut [1.0, 1.0], 2));
     }
 }

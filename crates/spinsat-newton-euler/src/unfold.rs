@@ -4,10 +4,10 @@
 //! states follow from the hinge constraint (paper eq. 5). A locked hinge has α = α0,
 //! α̇ = 0 and no degree of freedom.
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use spinsat_scenario::{BodyState, Case, HingeState, Sample, Scenario, Trajectory, body_name};
 
-use crate::kin::{self, cholesky_solve, quat_rate, set_quat, set_v3, v3};
+use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
 use crate::ode::{HybridSystem, Stats};
 use crate::record::{Sampler, run_case};
 use crate::{Settings, SimError};
@@ -70,8 +70,9 @@ pub(crate) struct Unfold {
     /// Index of each released hinge among the α̈ unknowns.
     dof: Vec<Option<usize>>,
     // Scratch, allocated once.
-    mass: Vec<f64>,
-    rhs: Vec<f64>,
+    /// Per released hinge: its column b_k of the mass matrix, d_k and its right-hand
+    /// side, kept from the elimination for the back-substitution.
+    elim: Vec<(Vector6<f64>, f64, f64)>,
     geom: Vec<PackGeom>,
     acc: Accel,
 }
@@ -96,8 +97,7 @@ impl Unfold {
             alpha0: s.unfold.stowed_angle_rad,
             released: vec![false; n],
             dof: vec![None; n],
-            mass: vec![0.0; (6 + n) * (6 + n)],
-            rhs: vec![0.0; 6 + n],
+            elim: Vec::with_capacity(n),
             geom: Vec::with_capacity(n),
             acc: Accel {
                 alpha_ddot: vec![0.0; n],
@@ -166,71 +166,67 @@ impl Unfold {
         if self.paper {
             self.paper_accelerations(y, &w0);
         } else {
-            // Kane / natural orthogonal complement: unknowns (A0, ω̇0, α̈ of released).
-            let nd = 6 + self.dof.iter().flatten().count();
-            let mm = &mut self.mass[..nd * nd];
-            mm.fill(0.0);
-            let rhs = &mut self.rhs[..nd];
-            rhs.fill(0.0);
-            let set = |mm: &mut [f64], r: usize, c: usize, v: f64| {
-                mm[r * nd + c] += v;
-            };
-            // Satellite.
+            // Kane / natural orthogonal complement: unknowns x = (A0, ω̇0) of the base and
+            // α̈_k of every released hinge. The generalized mass matrix is an arrowhead,
+            //     [ M_bb  b_1 … b_h ]
+            //     [ b_kᵀ  d_k (diag) ],
+            // because a hinge couples only to the base, never to another hinge. So each
+            // hinge is eliminated (Schur complement, M_bb − Σ b_k b_kᵀ / d_k) and a fixed
+            // 6×6 Cholesky solves the base: allocation-free, unrolled by nalgebra, and
+            // a third of the instructions of the dense (6+h)² factorization it replaced
+            // (callgrind, model U).
+            let mut mbb = Matrix6::zeros();
+            let mut rb = Vector6::zeros();
+            self.elim.clear();
             for i in 0..3 {
-                set(mm, i, i, self.m0);
-                for j in 0..3 {
-                    set(mm, 3 + i, 3 + j, self.j0[(i, j)]);
-                }
+                mbb[(i, i)] = self.m0;
             }
-            let gyro0 = -w0.cross(&(self.j0 * w0));
-            for i in 0..3 {
-                rhs[3 + i] += gyro0[i];
-            }
+            mbb.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.j0);
+            rb.fixed_rows_mut::<3>(3)
+                .copy_from(&(-w0.cross(&(self.j0 * w0))));
             for (k, g) in self.geom.iter().enumerate() {
                 let m = self.mk;
                 let rx = kin::skew(&g.rho);
                 // Linear partials: v: I, ω: −[ρ]×, α̇: x̂×s. Angular: ω: I, α̇: x̂ (in B0).
                 let mvw = -rx * m; // coefficient of ω̇0 in m a_k
-                let jw_ang = g.j; // J ω̇ term
-                let rxtrx = rx.transpose() * rx * m;
                 for i in 0..3 {
-                    set(mm, i, i, m);
-                    for j in 0..3 {
-                        set(mm, i, 3 + j, mvw[(i, j)]);
-                        set(mm, 3 + i, j, mvw[(j, i)]);
-                        set(mm, 3 + i, 3 + j, rxtrx[(i, j)] + jw_ang[(i, j)]);
-                    }
+                    mbb[(i, i)] += m;
                 }
+                let mut upper = mbb.fixed_view_mut::<3, 3>(0, 3);
+                upper += mvw;
+                let mut lower = mbb.fixed_view_mut::<3, 3>(3, 0);
+                lower += mvw.transpose();
+                let mut ang = mbb.fixed_view_mut::<3, 3>(3, 3);
+                ang += rx.transpose() * rx * m + g.j;
                 let f_lin = -g.bias_lin * m;
                 let tau_bias = -(g.j * g.bias_ang + g.omega.cross(&(g.j * g.omega)));
                 let f_ang = g.rho.cross(&f_lin) + tau_bias;
-                for i in 0..3 {
-                    rhs[i] += f_lin[i];
-                    rhs[3 + i] += f_ang[i];
-                }
-                if let Some(d) = self.dof[k] {
-                    let c = 6 + d;
+                rb += stack(&f_lin, &f_ang);
+                if self.dof[k].is_some() {
                     let lin = g.xs * m;
                     let ang = g.rho.cross(&g.xs) * m + g.j * Vector3::x();
-                    for i in 0..3 {
-                        set(mm, i, c, lin[i]);
-                        set(mm, c, i, lin[i]);
-                        set(mm, 3 + i, c, ang[i]);
-                        set(mm, c, 3 + i, ang[i]);
-                    }
-                    set(mm, c, c, m * g.xs.norm_squared() + g.j[(0, 0)]);
-                    rhs[c] += g.xs.dot(&f_lin) + Vector3::x().dot(&tau_bias);
-                    rhs[c] += -self.ih
-                        * (self.k_spring * y[HINGES + k] + self.xi_damp * y[HINGES + n + k]);
+                    let d = m * g.xs.norm_squared() + g.j[(0, 0)];
+                    let r = g.xs.dot(&f_lin) + Vector3::x().dot(&tau_bias)
+                        - self.ih
+                            * (self.k_spring * y[HINGES + k] + self.xi_damp * y[HINGES + n + k]);
+                    let b = stack(&lin, &ang);
+                    mbb -= b * b.transpose() / d;
+                    rb -= b * (r / d);
+                    self.elim.push((b, d, r));
                 }
             }
-            if !cholesky_solve(mm, rhs, nd) {
-                return Err(SimError::Singular { t_s: t });
-            }
-            self.acc.a0 = Vector3::new(rhs[0], rhs[1], rhs[2]);
-            self.acc.w0_dot = Vector3::new(rhs[3], rhs[4], rhs[5]);
+            let xb = mbb
+                .cholesky()
+                .ok_or(SimError::Singular { t_s: t })?
+                .solve(&rb);
+            self.acc.a0 = xb.fixed_rows::<3>(0).into();
+            self.acc.w0_dot = xb.fixed_rows::<3>(3).into();
+            let mut elim = self.elim.iter();
             for k in 0..n {
-                self.acc.alpha_ddot[k] = self.dof[k].map_or(0.0, |d| rhs[6 + d]);
+                self.acc.alpha_ddot[k] = match self.dof[k].and(elim.next()) {
+                    Some((b, d, r)) => (r - b.dot(&xb)) / d,
+                    None => 0.0,
+                };
             }
         }
         // Connection loads, recovered from the pack side (docs/physics.md §3).
@@ -419,4 +415,8 @@ pub(crate) fn run(
     run_case(&mut sys, &mut y, case, releases, settings, |sys, k, _| {
         sys.release(k)
     })
+}
+
+fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }

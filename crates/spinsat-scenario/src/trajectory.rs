@@ -94,12 +94,6 @@ pub fn body_name(b: usize) -> String {
     }
 }
 
-/// Shortest decimal that parses back to the same f64 (ryu), so a written trajectory reads
-/// back bit for bit.
-fn fmt_f64(x: f64) -> String {
-    ryu::Buffer::new().format(x).to_string()
-}
-
 impl Trajectory {
     /// Number of IPS (bodies minus the satellite); 0 for an empty trajectory.
     pub fn n_ips(&self) -> usize {
@@ -124,11 +118,19 @@ impl Trajectory {
             path: PathBuf::from("<output>"),
             source: e,
         };
-        let mut w = csv::Writer::from_writer(out);
+        // Every field is a column name or a number, neither of which ever needs quoting:
+        // `Never` skips the per-field scan for characters to quote.
+        let mut w = csv::WriterBuilder::new()
+            .quote_style(csv::QuoteStyle::Never)
+            .from_writer(out);
         w.write_record(csv_header(n, hinges)).map_err(io_err)?;
         let mut previous = f64::NEG_INFINITY;
-        let mut row: Vec<String> = Vec::new();
         let mut vals: Vec<f64> = Vec::new();
+        // Shortest decimal that parses back to the same f64 (ryu), so a written trajectory
+        // reads back bit for bit; formatted into one reused buffer and handed to the
+        // writer field by field (a String per field was half the cost of `spinsat run`
+        // for model U, callgrind).
+        let mut num = ryu::Buffer::new();
         for s in &self.samples {
             let bad = |message: String| TrajectoryError::Inconsistent {
                 t_s: s.t_s,
@@ -165,9 +167,10 @@ impl Trajectory {
                 let header = csv_header(n, hinges);
                 return Err(bad(format!("column `{}` is {}", header[i], vals[i])));
             }
-            row.clear();
-            row.extend(vals.iter().map(|&x| fmt_f64(x)));
-            w.write_record(&row).map_err(io_err)?;
+            for &x in &vals {
+                w.write_field(num.format_finite(x)).map_err(io_err)?;
+            }
+            w.write_record(None::<&[u8]>).map_err(io_err)?;
         }
         w.flush().map_err(|source| TrajectoryError::Io {
             path: PathBuf::from("<output>"),
