@@ -137,7 +137,14 @@ impl Unfold {
         for k in 0..self.n {
             let alpha = y[HINGES + k];
             let ad = y[HINGES + self.n + k];
-            let drot = Rotation3::from_axis_angle(&Vector3::x_axis(), alpha);
+            // Rx(α) written out: from_axis_angle's general Rodrigues form for a fixed axis
+            // was a tenth of the derivative evaluation (callgrind).
+            let (sa, ca) = alpha.sin_cos();
+            let drot = Rotation3::from_matrix_unchecked(Matrix3::new(
+                1.0, 0.0, 0.0, //
+                0.0, ca, -sa, //
+                0.0, sa, ca,
+            ));
             let s = drot * self.c[k];
             let rho = self.p[k] + s;
             let xs = Vector3::x().cross(&s);
@@ -197,7 +204,9 @@ impl Unfold {
                 let mut lower = mbb.fixed_view_mut::<3, 3>(3, 0);
                 lower += mvw.transpose();
                 let mut ang = mbb.fixed_view_mut::<3, 3>(3, 3);
-                ang += rx.transpose() * rx * m + g.j;
+                // [ρ]×ᵀ[ρ]× = |ρ|² I − ρρᵀ.
+                ang += (Matrix3::identity() * g.rho.norm_squared() - g.rho * g.rho.transpose()) * m
+                    + g.j;
                 let f_lin = -g.bias_lin * m;
                 let tau_bias = -(g.j * g.bias_ang + g.omega.cross(&(g.j * g.omega)));
                 let f_ang = g.rho.cross(&f_lin) + tau_bias;

@@ -7,6 +7,11 @@ use std::path::Path;
 /// renamed over the target, so a reader never sees a half-written file and a failed or
 /// interrupted write leaves the previous file intact. Creates missing parent directories.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_parts(path, &[bytes])
+}
+
+/// As [`write_atomic`], the file being the concatenation of `parts`.
+pub fn write_atomic_parts(path: &Path, parts: &[impl AsRef<[u8]>]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -16,7 +21,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .prefix(".spinsat-")
         .suffix(".tmp")
         .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
+    for p in parts {
+        tmp.write_all(p.as_ref())?;
+    }
     // A temporary file is private (0600); the file it becomes is an ordinary output.
     #[cfg(unix)]
     {

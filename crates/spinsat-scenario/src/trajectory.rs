@@ -11,6 +11,7 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Quaternion, Vector3};
+use rayon::prelude::*;
 
 use crate::error::TrajectoryError;
 
@@ -111,26 +112,41 @@ impl Trajectory {
     }
 
     /// Write the CSV to any writer.
-    pub fn write_csv_to(&self, out: impl Write) -> Result<(), TrajectoryError> {
+    pub fn write_csv_to(&self, mut out: impl Write) -> Result<(), TrajectoryError> {
+        for part in self.csv_parts()? {
+            out.write_all(&part).map_err(|source| TrajectoryError::Io {
+                path: PathBuf::from("<output>"),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Write the CSV to `path` atomically (a temporary file in the same directory, renamed
+    /// into place): an interrupted or failed write leaves any previous file intact.
+    pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), TrajectoryError> {
+        let path = path.as_ref();
+        let parts = self.csv_parts()?;
+        crate::io::write_atomic_parts(path, &parts).map_err(|source| TrajectoryError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// The CSV text in consecutive parts: the header, then blocks of rows formatted in
+    /// parallel. Every row is checked first (consistent bodies, increasing time, finite
+    /// values); nothing is returned for a trajectory that fails.
+    ///
+    /// Written by hand rather than through `csv::Writer`: every field is a column name or
+    /// a number, neither of which ever needs quoting, and formatting is the larger part of
+    /// `spinsat run` for model U (callgrind: a `String` per field was half of it, the csv
+    /// writer's per-field state machine a quarter of the rest). Numbers are the shortest
+    /// decimal that parses back to the same f64 (ryu), so a trajectory reads back bit for
+    /// bit; the format is checked against the csv reader by the round-trip tests.
+    fn csv_parts(&self) -> Result<Vec<Vec<u8>>, TrajectoryError> {
         let n = self.n_ips();
         let hinges = self.has_hinges();
-        let io_err = |e: csv::Error| TrajectoryError::Csv {
-            path: PathBuf::from("<output>"),
-            source: e,
-        };
-        // Every field is a column name or a number, neither of which ever needs quoting:
-        // `Never` skips the per-field scan for characters to quote.
-        let mut w = csv::WriterBuilder::new()
-            .quote_style(csv::QuoteStyle::Never)
-            .from_writer(out);
-        w.write_record(csv_header(n, hinges)).map_err(io_err)?;
         let mut previous = f64::NEG_INFINITY;
-        let mut vals: Vec<f64> = Vec::new();
-        // Shortest decimal that parses back to the same f64 (ryu), so a written trajectory
-        // reads back bit for bit; formatted into one reused buffer and handed to the
-        // writer field by field (a String per field was half the cost of `spinsat run`
-        // for model U, callgrind).
-        let mut num = ryu::Buffer::new();
         for s in &self.samples {
             let bad = |message: String| TrajectoryError::Inconsistent {
                 t_s: s.t_s,
@@ -151,44 +167,49 @@ impl Trajectory {
                 )));
             }
             previous = s.t_s;
-            vals.clear();
-            vals.push(s.t_s);
-            for b in &s.bodies {
-                vals.extend(b.r_m.iter().chain(b.v_m_s.iter()));
-                vals.extend([b.q.w, b.q.i, b.q.j, b.q.k]);
-                vals.extend(b.w_rad_s.iter());
-            }
-            for h in &s.hinges {
-                vals.extend([h.alpha_rad, h.alpha_dot_rad_s]);
-            }
-            vals.extend(s.fd_n.iter().chain(s.md_n_m.iter()));
-            vals.push(s.e_spring_j);
-            if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
-                let header = csv_header(n, hinges);
-                return Err(bad(format!("column `{}` is {}", header[i], vals[i])));
-            }
-            for &x in &vals {
-                w.write_field(num.format_finite(x)).map_err(io_err)?;
-            }
-            w.write_record(None::<&[u8]>).map_err(io_err)?;
         }
-        w.flush().map_err(|source| TrajectoryError::Io {
-            path: PathBuf::from("<output>"),
-            source,
-        })?;
-        Ok(())
-    }
-
-    /// Write the CSV to `path` atomically (a temporary file in the same directory, renamed
-    /// into place): an interrupted or failed write leaves any previous file intact.
-    pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), TrajectoryError> {
-        let path = path.as_ref();
-        let mut bytes = Vec::new();
-        self.write_csv_to(&mut bytes)?;
-        crate::io::write_atomic(path, &bytes).map_err(|source| TrajectoryError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        let header = csv_header(n, hinges);
+        let format_rows = |rows: &[Sample]| -> Result<Vec<u8>, TrajectoryError> {
+            let mut buf = Vec::with_capacity(rows.len() * header.len() * 22);
+            let mut vals: Vec<f64> = Vec::with_capacity(header.len());
+            let mut num = ryu::Buffer::new();
+            for s in rows {
+                vals.clear();
+                vals.push(s.t_s);
+                for b in &s.bodies {
+                    vals.extend(b.r_m.iter().chain(b.v_m_s.iter()));
+                    vals.extend([b.q.w, b.q.i, b.q.j, b.q.k]);
+                    vals.extend(b.w_rad_s.iter());
+                }
+                for h in &s.hinges {
+                    vals.extend([h.alpha_rad, h.alpha_dot_rad_s]);
+                }
+                vals.extend(s.fd_n.iter().chain(s.md_n_m.iter()));
+                vals.push(s.e_spring_j);
+                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
+                    return Err(TrajectoryError::Inconsistent {
+                        t_s: s.t_s,
+                        message: format!("column `{}` is {}", header[i], vals[i]),
+                    });
+                }
+                for (i, &x) in vals.iter().enumerate() {
+                    if i > 0 {
+                        buf.push(b',');
+                    }
+                    buf.extend_from_slice(num.format_finite(x).as_bytes());
+                }
+                buf.push(b'\n');
+            }
+            Ok(buf)
+        };
+        let mut parts = vec![format!("{}\n", header.join(",")).into_bytes()];
+        // Collected in order, so the error reported is the first bad row's.
+        let rows: Vec<Result<Vec<u8>, TrajectoryError>> =
+            self.samples.par_chunks(256).map(format_rows).collect();
+        for r in rows {
+            parts.push(r?);
+        }
+        Ok(parts)
     }
 
     /// Read a CSV file.
