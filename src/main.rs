@@ -189,11 +189,36 @@ fn run(args: RunArgs) -> Result<()> {
         Some(h) => spinsat_newton_euler::Settings::rk4(h),
         None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
     };
+    let writing = || format!("writing {}", args.csv.display());
+    let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
+    // The rows are formatted and written on a second thread while the integrator runs
+    // (for model U that is half of the process); the file appears only when both are
+    // done and well.
+    let (simulated, written) = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::channel::<Vec<spinsat_scenario::Sample>>();
+        let writer = scope.spawn(move || {
+            for rows in rx {
+                csv.push(&rows)?;
+            }
+            Ok::<_, spinsat_scenario::TrajectoryError>(csv)
+        });
+        // A send fails only once the writer has stopped on an error, reported below.
+        let simulated = spinsat_newton_euler::simulate_streaming(
+            &scenario,
+            case,
+            model,
+            &settings,
+            &mut |rows| {
+                let _ = tx.send(rows.to_vec());
+            },
+        );
+        drop(tx);
+        let written = writer.join().expect("the CSV writer does not panic");
+        (simulated, written)
+    });
     let (traj, stats) =
-        spinsat_newton_euler::simulate_with_stats(&scenario, case, model, &settings)
-            .with_context(|| format!("{} model, case `{}`", model.as_str(), case.name))?;
-    traj.write_csv(&args.csv)
-        .with_context(|| format!("writing {}", args.csv.display()))?;
+        simulated.with_context(|| format!("{} model, case `{}`", model.as_str(), case.name))?;
+    written.and_then(|csv| csv.finish()).with_context(writing)?;
     eprintln!(
         "{} {}: {} rows to {} ({} steps, {} rejected, {} derivative evaluations, {} events, max ||q|-1| {:.1e})",
         case.name,

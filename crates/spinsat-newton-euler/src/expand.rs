@@ -11,7 +11,7 @@ use spinsat_scenario::{BodyState, Case, Sample, Scenario, Trajectory, body_name}
 
 use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
 use crate::ode::{HybridSystem, Stats};
-use crate::record::{Sampler, run_case};
+use crate::record::{Sampler, Sink, run_case};
 use crate::{Settings, SimError};
 
 const BODY: usize = 13;
@@ -513,10 +513,17 @@ pub(crate) fn run(
     paper: bool,
     releases: &[f64],
     settings: &Settings,
+    sink: Sink<'_>,
 ) -> Result<(Trajectory, Stats), SimError> {
     let mut sys = Expand::new(scenario, paper);
     let mut y = sys.initial_state(scenario);
-    run_case(&mut sys, &mut y, case, releases, settings, |sys, k, y| {
-        sys.release(y, k)
-    })
+    run_case(
+        &mut sys,
+        &mut y,
+        case,
+        releases,
+        settings,
+        sink,
+        |sys, k, y| sys.release(y, k),
+    )
 }

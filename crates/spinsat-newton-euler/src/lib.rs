@@ -35,7 +35,7 @@ pub mod ode;
 mod record;
 mod unfold;
 
-use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
+use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 pub use ode::{Method, Stats};
 
@@ -182,6 +182,19 @@ pub fn simulate_with_stats(
     model: Model,
     settings: &Settings,
 ) -> Result<(Trajectory, Stats), SimError> {
+    simulate_streaming(scenario, case, model, settings, &mut |_| {})
+}
+
+/// As [`simulate_with_stats`], handing the samples to `sink` in order, in blocks, while
+/// the integration runs (so a caller can write them out meanwhile). Every sample reaches
+/// the sink before the function returns Ok; on an error some may have.
+pub fn simulate_streaming(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+    sink: &mut dyn FnMut(&[Sample]),
+) -> Result<(Trajectory, Stats), SimError> {
     check_settings(settings)?;
     let releases: Vec<f64> = match model {
         Model::FreeFlight => Vec::new(),
@@ -189,8 +202,8 @@ pub fn simulate_with_stats(
     };
     let paper = model == Model::Paper;
     match case.model {
-        ModelKind::Unfold => unfold::run(scenario, case, paper, &releases, settings),
-        ModelKind::Expand => expand::run(scenario, case, paper, &releases, settings),
+        ModelKind::Unfold => unfold::run(scenario, case, paper, &releases, settings, sink),
+        ModelKind::Expand => expand::run(scenario, case, paper, &releases, settings, sink),
     }
 }
 

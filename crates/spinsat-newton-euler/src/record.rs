@@ -3,6 +3,12 @@
 
 use spinsat_scenario::{Case, Sample, Trajectory};
 
+/// Rows handed to the sink at a time.
+const STREAM_BLOCK: usize = 256;
+
+/// Receives the recorded samples in order, in blocks, while the integration runs.
+pub type Sink<'s> = &'s mut dyn FnMut(&[Sample]);
+
 use crate::ode::{self, HybridSystem, Output, Stats};
 use crate::{Settings, SimError};
 
@@ -14,8 +20,11 @@ pub trait Sampler {
 }
 
 /// Collects samples at the case's output instants.
-pub struct Recorder<'a> {
+pub struct Recorder<'a, 's> {
     case: &'a Case,
+    sink: Sink<'s>,
+    /// Samples already handed to the sink.
+    streamed: usize,
     /// Pending instants, sorted, strictly increasing.
     pending: Vec<f64>,
     next: usize,
@@ -23,11 +32,13 @@ pub struct Recorder<'a> {
     pub trajectory: Trajectory,
 }
 
-impl<'a> Recorder<'a> {
+impl<'a, 's> Recorder<'a, 's> {
     /// Output at the case's base grid and at the `releases`.
-    pub fn new(case: &'a Case, releases: &[f64]) -> Recorder<'a> {
+    pub fn new(case: &'a Case, releases: &[f64], sink: Sink<'s>) -> Recorder<'a, 's> {
         let mut r = Recorder {
             case,
+            sink,
+            streamed: 0,
             pending: case.base_output_times_s(),
             next: 0,
             trajectory: Trajectory::default(),
@@ -52,9 +63,18 @@ impl<'a> Recorder<'a> {
         }
         self.pending.insert(pos, t);
     }
+
+    /// Hand the samples not yet streamed to the sink.
+    fn stream(&mut self) {
+        let rows = &self.trajectory.samples[self.streamed..];
+        if !rows.is_empty() {
+            (self.sink)(rows);
+            self.streamed = self.trajectory.samples.len();
+        }
+    }
 }
 
-impl<S: Sampler> Output<S> for Recorder<'_> {
+impl<S: Sampler> Output<S> for Recorder<'_, '_> {
     fn next_time(&self) -> Option<f64> {
         self.pending.get(self.next).copied()
     }
@@ -63,6 +83,9 @@ impl<S: Sampler> Output<S> for Recorder<'_> {
         let s = sys.sample(t, y)?;
         self.trajectory.samples.push(s);
         self.next += 1;
+        if self.trajectory.samples.len() - self.streamed >= STREAM_BLOCK {
+            self.stream();
+        }
         Ok(())
     }
 
@@ -75,16 +98,18 @@ impl<S: Sampler> Output<S> for Recorder<'_> {
 
 /// Integrate `sys` from `y` over `case`, releasing IPS k at `releases[k]` through
 /// `release(sys, k, y)` (several IPS released at the same instant are all released at
-/// that stop), and record the case's output grid.
+/// that stop), and record the case's output grid, streaming it to `sink` as it grows.
+#[allow(clippy::too_many_arguments)]
 pub fn run_case<S: HybridSystem + Sampler>(
     sys: &mut S,
     y: &mut [f64],
     case: &Case,
     releases: &[f64],
     settings: &Settings,
+    sink: Sink<'_>,
     release: impl Fn(&mut S, usize, &mut [f64]),
 ) -> Result<(Trajectory, Stats), SimError> {
-    let mut rec = Recorder::new(case, releases);
+    let mut rec = Recorder::new(case, releases, sink);
     let mut release_at = |sys: &mut S, t: f64, y: &mut [f64]| {
         for (k, &tk) in releases.iter().enumerate() {
             if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
@@ -102,5 +127,6 @@ pub fn run_case<S: HybridSystem + Sampler>(
         &mut release_at,
         &mut rec,
     )?;
+    rec.stream();
     Ok((rec.trajectory, stats))
 }

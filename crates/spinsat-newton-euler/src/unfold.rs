@@ -9,7 +9,7 @@ use spinsat_scenario::{BodyState, Case, HingeState, Sample, Scenario, Trajectory
 
 use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
 use crate::ode::{HybridSystem, Stats};
-use crate::record::{Sampler, run_case};
+use crate::record::{Sampler, Sink, run_case};
 use crate::{Settings, SimError};
 
 const R0: usize = 0;
@@ -418,12 +418,19 @@ pub(crate) fn run(
     paper: bool,
     releases: &[f64],
     settings: &Settings,
+    sink: Sink<'_>,
 ) -> Result<(Trajectory, Stats), SimError> {
     let mut sys = Unfold::new(scenario, paper);
     let mut y = sys.initial_state(scenario);
-    run_case(&mut sys, &mut y, case, releases, settings, |sys, k, _| {
-        sys.release(k)
-    })
+    run_case(
+        &mut sys,
+        &mut y,
+        case,
+        releases,
+        settings,
+        sink,
+        |sys, k, _| sys.release(k),
+    )
 }
 
 fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {

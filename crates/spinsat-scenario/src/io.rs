@@ -7,24 +7,29 @@ use std::path::Path;
 /// renamed over the target, so a reader never sees a half-written file and a failed or
 /// interrupted write leaves the previous file intact. Creates missing parent directories.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    write_atomic_parts(path, &[bytes])
+    let mut tmp = temp_beside(path)?;
+    tmp.write_all(bytes)?;
+    persist(tmp, path)
 }
 
-/// As [`write_atomic`], the file being the concatenation of `parts`.
-pub fn write_atomic_parts(path: &Path, parts: &[impl AsRef<[u8]>]) -> std::io::Result<()> {
+/// A temporary file in the directory of `path` (created if missing), deleted if dropped
+/// before [`persist`].
+pub fn temp_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
     std::fs::create_dir_all(dir)?;
-    let mut tmp = tempfile::Builder::new()
+    tempfile::Builder::new()
         .prefix(".spinsat-")
         .suffix(".tmp")
-        .tempfile_in(dir)?;
-    for p in parts {
-        tmp.write_all(p.as_ref())?;
-    }
-    // A temporary file is private (0600); the file it becomes is an ordinary output.
+        .tempfile_in(dir)
+}
+
+/// Make `tmp` an ordinary file (0644; a temporary file is private, 0600), sync it and
+/// rename it over `path`.
+pub fn persist(mut tmp: tempfile::NamedTempFile, path: &Path) -> std::io::Result<()> {
+    tmp.flush()?;
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;

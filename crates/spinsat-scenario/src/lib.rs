@@ -28,4 +28,4 @@ pub use scenario::{
     Case, ExpandParams, IpsSet, IpsShape, ModelKind, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML, Pose,
     Satellite, Scenario, UnfoldParams,
 };
-pub use trajectory::{BodyState, HingeState, Sample, Trajectory, body_name, csv_header};
+pub use trajectory::{BodyState, CsvStream, HingeState, Sample, Trajectory, body_name, csv_header};

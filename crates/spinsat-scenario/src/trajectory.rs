@@ -113,11 +113,16 @@ impl Trajectory {
 
     /// Write the CSV to any writer.
     pub fn write_csv_to(&self, mut out: impl Write) -> Result<(), TrajectoryError> {
-        for part in self.csv_parts()? {
-            out.write_all(&part).map_err(|source| TrajectoryError::Io {
-                path: PathBuf::from("<output>"),
-                source,
-            })?;
+        let io_err = |source| TrajectoryError::Io {
+            path: PathBuf::from("<output>"),
+            source,
+        };
+        let mut rows = RowFormatter::default();
+        for part in rows.format(&self.samples)? {
+            out.write_all(&part).map_err(io_err)?;
+        }
+        if let Some(header) = rows.header_if_nothing_written() {
+            out.write_all(&header).map_err(io_err)?;
         }
         Ok(())
     }
@@ -125,91 +130,9 @@ impl Trajectory {
     /// Write the CSV to `path` atomically (a temporary file in the same directory, renamed
     /// into place): an interrupted or failed write leaves any previous file intact.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), TrajectoryError> {
-        let path = path.as_ref();
-        let parts = self.csv_parts()?;
-        crate::io::write_atomic_parts(path, &parts).map_err(|source| TrajectoryError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
-    }
-
-    /// The CSV text in consecutive parts: the header, then blocks of rows formatted in
-    /// parallel. Every row is checked first (consistent bodies, increasing time, finite
-    /// values); nothing is returned for a trajectory that fails.
-    ///
-    /// Written by hand rather than through `csv::Writer`: every field is a column name or
-    /// a number, neither of which ever needs quoting, and formatting is the larger part of
-    /// `spinsat run` for model U (callgrind: a `String` per field was half of it, the csv
-    /// writer's per-field state machine a quarter of the rest). Numbers are the shortest
-    /// decimal that parses back to the same f64 (ryu), so a trajectory reads back bit for
-    /// bit; the format is checked against the csv reader by the round-trip tests.
-    fn csv_parts(&self) -> Result<Vec<Vec<u8>>, TrajectoryError> {
-        let n = self.n_ips();
-        let hinges = self.has_hinges();
-        let mut previous = f64::NEG_INFINITY;
-        for s in &self.samples {
-            let bad = |message: String| TrajectoryError::Inconsistent {
-                t_s: s.t_s,
-                message,
-            };
-            if s.bodies.len() != n + 1 || s.hinges.len() != if hinges { n } else { 0 } {
-                return Err(bad(format!(
-                    "{} bodies and {} hinges, the first sample has {} and {}",
-                    s.bodies.len(),
-                    s.hinges.len(),
-                    n + 1,
-                    if hinges { n } else { 0 }
-                )));
-            }
-            if s.t_s.partial_cmp(&previous) != Some(std::cmp::Ordering::Greater) {
-                return Err(bad(format!(
-                    "time does not increase (previous {previous} s)"
-                )));
-            }
-            previous = s.t_s;
-        }
-        let header = csv_header(n, hinges);
-        let format_rows = |rows: &[Sample]| -> Result<Vec<u8>, TrajectoryError> {
-            let mut buf = Vec::with_capacity(rows.len() * header.len() * 22);
-            let mut vals: Vec<f64> = Vec::with_capacity(header.len());
-            let mut num = ryu::Buffer::new();
-            for s in rows {
-                vals.clear();
-                vals.push(s.t_s);
-                for b in &s.bodies {
-                    vals.extend(b.r_m.iter().chain(b.v_m_s.iter()));
-                    vals.extend([b.q.w, b.q.i, b.q.j, b.q.k]);
-                    vals.extend(b.w_rad_s.iter());
-                }
-                for h in &s.hinges {
-                    vals.extend([h.alpha_rad, h.alpha_dot_rad_s]);
-                }
-                vals.extend(s.fd_n.iter().chain(s.md_n_m.iter()));
-                vals.push(s.e_spring_j);
-                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
-                    return Err(TrajectoryError::Inconsistent {
-                        t_s: s.t_s,
-                        message: format!("column `{}` is {}", header[i], vals[i]),
-                    });
-                }
-                for (i, &x) in vals.iter().enumerate() {
-                    if i > 0 {
-                        buf.push(b',');
-                    }
-                    buf.extend_from_slice(num.format_finite(x).as_bytes());
-                }
-                buf.push(b'\n');
-            }
-            Ok(buf)
-        };
-        let mut parts = vec![format!("{}\n", header.join(",")).into_bytes()];
-        // Collected in order, so the error reported is the first bad row's.
-        let rows: Vec<Result<Vec<u8>, TrajectoryError>> =
-            self.samples.par_chunks(256).map(format_rows).collect();
-        for r in rows {
-            parts.push(r?);
-        }
-        Ok(parts)
+        let mut out = CsvStream::create(path)?;
+        out.push(&self.samples)?;
+        out.finish()
     }
 
     /// Read a CSV file.
@@ -350,6 +273,173 @@ impl Trajectory {
             return Err(TrajectoryError::NoRows { path: p() });
         }
         Ok(Trajectory { samples })
+    }
+}
+
+/// Checks rows as they come (one layout for all, strictly increasing time, finite values)
+/// and formats them as CSV text; the header goes before the first row.
+///
+/// Written by hand rather than through `csv::Writer`: every field is a column name or a
+/// number, neither of which ever needs quoting, and formatting is the larger part of
+/// `spinsat run` for model U (callgrind: a `String` per field was half of it, the csv
+/// writer's per-field state machine a quarter of the rest). Numbers are the shortest
+/// decimal that parses back to the same f64 (ryu), so a trajectory reads back bit for bit;
+/// the round-trip tests hold the format to the csv reader.
+#[derive(Default)]
+struct RowFormatter {
+    /// (number of IPS, hinge columns, column names), from the first row.
+    layout: Option<(usize, bool, Vec<String>)>,
+    previous_t: Option<f64>,
+}
+
+impl RowFormatter {
+    /// Check `rows` and format them, in parallel blocks (in order); the first call also
+    /// yields the header. Nothing is returned if any row is bad.
+    fn format(&mut self, rows: &[Sample]) -> Result<Vec<Vec<u8>>, TrajectoryError> {
+        let Some(first) = rows.first() else {
+            return Ok(Vec::new());
+        };
+        let mut parts = Vec::new();
+        if self.layout.is_none() {
+            let n = first.bodies.len().saturating_sub(1);
+            let hinges = !first.hinges.is_empty();
+            let header = csv_header(n, hinges);
+            parts.push(format!("{}\n", header.join(",")).into_bytes());
+            self.layout = Some((n, hinges, header));
+        }
+        let Some((n, hinges, header)) = &self.layout else {
+            unreachable!("the layout was set above");
+        };
+        let (n, hinges) = (*n, *hinges);
+        let mut previous = self.previous_t.unwrap_or(f64::NEG_INFINITY);
+        for s in rows {
+            let bad = |message: String| TrajectoryError::Inconsistent {
+                t_s: s.t_s,
+                message,
+            };
+            if s.bodies.len() != n + 1 || s.hinges.len() != if hinges { n } else { 0 } {
+                return Err(bad(format!(
+                    "{} bodies and {} hinges, the first sample has {} and {}",
+                    s.bodies.len(),
+                    s.hinges.len(),
+                    n + 1,
+                    if hinges { n } else { 0 }
+                )));
+            }
+            if s.t_s.partial_cmp(&previous) != Some(std::cmp::Ordering::Greater) {
+                return Err(bad(format!(
+                    "time does not increase (previous {previous} s)"
+                )));
+            }
+            previous = s.t_s;
+        }
+        let format_block = |block: &[Sample]| -> Result<Vec<u8>, TrajectoryError> {
+            let mut buf = Vec::with_capacity(block.len() * header.len() * 22);
+            let mut vals: Vec<f64> = Vec::with_capacity(header.len());
+            let mut num = ryu::Buffer::new();
+            for s in block {
+                vals.clear();
+                vals.push(s.t_s);
+                for b in &s.bodies {
+                    vals.extend(b.r_m.iter().chain(b.v_m_s.iter()));
+                    vals.extend([b.q.w, b.q.i, b.q.j, b.q.k]);
+                    vals.extend(b.w_rad_s.iter());
+                }
+                for h in &s.hinges {
+                    vals.extend([h.alpha_rad, h.alpha_dot_rad_s]);
+                }
+                vals.extend(s.fd_n.iter().chain(s.md_n_m.iter()));
+                vals.push(s.e_spring_j);
+                if let Some(i) = vals.iter().position(|x| !x.is_finite()) {
+                    return Err(TrajectoryError::Inconsistent {
+                        t_s: s.t_s,
+                        message: format!("column `{}` is {}", header[i], vals[i]),
+                    });
+                }
+                for (i, &x) in vals.iter().enumerate() {
+                    if i > 0 {
+                        buf.push(b',');
+                    }
+                    buf.extend_from_slice(num.format_finite(x).as_bytes());
+                }
+                buf.push(b'\n');
+            }
+            Ok(buf)
+        };
+        // Collected in order, so the error reported is the first bad row's.
+        let blocks: Vec<Result<Vec<u8>, TrajectoryError>> =
+            rows.par_chunks(256).map(format_block).collect();
+        for b in blocks {
+            parts.push(b?);
+        }
+        self.previous_t = Some(previous);
+        Ok(parts)
+    }
+
+    /// The header of a trajectory without rows (the layout of an empty trajectory), if
+    /// no row was formatted.
+    fn header_if_nothing_written(&self) -> Option<Vec<u8>> {
+        self.layout
+            .is_none()
+            .then(|| format!("{}\n", csv_header(0, false).join(",")).into_bytes())
+    }
+}
+
+/// A trajectory CSV written while its rows are produced: rows go into a temporary file
+/// beside the target, which replaces the target only at [`CsvStream::finish`]. Dropped
+/// unfinished (a failed run), it leaves no file behind and any previous file intact.
+///
+/// `spinsat run` feeds it from the integrator, so formatting and writing overlap the
+/// simulation instead of following it.
+pub struct CsvStream {
+    path: PathBuf,
+    file: tempfile::NamedTempFile,
+    rows: RowFormatter,
+}
+
+impl CsvStream {
+    /// Start a CSV for `path` (its directory is created if missing).
+    pub fn create(path: impl AsRef<Path>) -> Result<CsvStream, TrajectoryError> {
+        let path = path.as_ref().to_path_buf();
+        let file = crate::io::temp_beside(&path).map_err(|source| TrajectoryError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        Ok(CsvStream {
+            path,
+            file,
+            rows: RowFormatter::default(),
+        })
+    }
+
+    /// Append rows (checked: the same layout as the first row, time increasing across
+    /// calls, finite values).
+    pub fn push(&mut self, rows: &[Sample]) -> Result<(), TrajectoryError> {
+        for part in self.rows.format(rows)? {
+            self.file
+                .write_all(&part)
+                .map_err(|source| TrajectoryError::Io {
+                    path: self.path.clone(),
+                    source,
+                })?;
+        }
+        Ok(())
+    }
+
+    /// Flush, sync and rename the file into place.
+    pub fn finish(mut self) -> Result<(), TrajectoryError> {
+        if let Some(header) = self.rows.header_if_nothing_written() {
+            self.file
+                .write_all(&header)
+                .map_err(|source| TrajectoryError::Io {
+                    path: self.path.clone(),
+                    source,
+                })?;
+        }
+        crate::io::persist(self.file, &self.path).map_err(|source| TrajectoryError::Io {
+            path: self.path.clone(),
+            source,
+        })
     }
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use spinsat_scenario::{Trajectory, TrajectoryError, csv_header};
+use spinsat_scenario::{CsvStream, Trajectory, TrajectoryError, csv_header};
 
 fn good_csv(rows: usize) -> String {
     let header = csv_header(1, true);
@@ -99,6 +99,39 @@ fn file_round_trip_is_bit_exact_and_atomic() {
         .filter(|e| e.file_name() != "t.csv")
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn streamed_file_equals_the_whole_write_and_appears_only_when_finished() {
+    let dir = std::env::temp_dir().join(format!("spinsat-csv-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let whole = dir.join("whole.csv");
+    let streamed = dir.join("streamed.csv");
+    let t = read(&good_csv(7)).unwrap();
+    t.write_csv(&whole).unwrap();
+    let mut out = CsvStream::create(&streamed).unwrap();
+    for rows in t.samples.chunks(3) {
+        out.push(rows).unwrap();
+    }
+    assert!(!streamed.exists(), "the file appears only at finish");
+    out.finish().unwrap();
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&streamed).unwrap()
+    );
+    // Time must increase across pushes, and an abandoned stream leaves the old file.
+    let mut out = CsvStream::create(&streamed).unwrap();
+    out.push(&t.samples[2..4]).unwrap();
+    let err = out.push(&t.samples[1..2]).unwrap_err().to_string();
+    assert!(err.contains("time does not increase"), "{err}");
+    drop(out);
+    assert_eq!(Trajectory::read_csv(&streamed).unwrap(), t);
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.file_name()))
+        .collect();
+    assert_eq!(names.len(), 2, "temporary files left: {names:?}");
     std::fs::remove_dir_all(dir).unwrap();
 }
 
