@@ -1,7 +1,8 @@
 //! Convergence of the integrators: classical RK4 shows its order 4 by step halving on
 //! both models — on model E only because every tightening and slackening of the stop is
 //! located as an event and the step restarted there — and the adaptive default reaches
-//! 1e-10 on the final state against a much tighter run.
+//! 1e-10 on the final state against a much tighter run, as do the fast settings of the
+//! performance targets (1e-10 for model U at rtol 1e-10, 1e-8 for model E at rtol 1e-7).
 
 use spinsat_newton_euler::{Model, Settings, simulate};
 use spinsat_scenario::{Scenario, Trajectory};
@@ -40,7 +41,7 @@ fn convergence_rk4_is_fourth_order() {
 }
 
 #[test]
-fn convergence_adaptive_default_reaches_1e_10() {
+fn convergence_adaptive_default_and_fast_settings_reach_their_bars() {
     let s = Scenario::paper();
     for name in [
         "unfold-te0.01",
@@ -49,17 +50,34 @@ fn convergence_adaptive_default_reaches_1e_10() {
         "expand-te0.08",
     ] {
         let case = s.case(name).unwrap();
-        let d = final_state(&simulate(&s, case, Model::Coupled, &Settings::default()).unwrap());
         let tight = final_state(
             &simulate(&s, case, Model::Coupled, &Settings::adaptive(1e-14, 1e-15)).unwrap(),
         );
-        // Relative per quantity: |ω0| ≈ 10 rad/s, IPS offsets ≈ 1 m.
-        let w_err = max_diff(&d[..3], &tight[..3]) / 10.0;
-        let r_err = max_diff(&d[3..], &tight[3..]);
-        println!("{name}: default vs tight: ω0 {w_err:.2e} (rel), IPS offsets {r_err:.2e} m");
-        assert!(
-            w_err < 1e-10 && r_err < 1e-10,
-            "{name}: {w_err:e} {r_err:e}"
-        );
+        // The default, and the fast settings docs/performance.md and the README quote for
+        // the performance targets: 1e-10 for model U at rtol 1e-10, 1e-8 for model E at
+        // rtol 1e-7.
+        let (fast_rtol, fast_bar) = if name.starts_with("unfold") {
+            (1e-10, 1e-10)
+        } else {
+            (1e-7, 1e-8)
+        };
+        for (label, settings, bar) in [
+            ("default", Settings::default(), 1e-10),
+            (
+                "fast",
+                Settings::adaptive(fast_rtol, fast_rtol / 10.0),
+                fast_bar,
+            ),
+        ] {
+            let d = final_state(&simulate(&s, case, Model::Coupled, &settings).unwrap());
+            // Relative per quantity: |ω0| ≈ 10 rad/s, IPS offsets ≈ 1 m.
+            let w_err = max_diff(&d[..3], &tight[..3]) / 10.0;
+            let r_err = max_diff(&d[3..], &tight[3..]);
+            println!("{name}: {label} vs tight: ω0 {w_err:.2e} (rel), IPS offsets {r_err:.2e} m");
+            assert!(
+                w_err < bar && r_err < bar,
+                "{name}, {label}: {w_err:e} {r_err:e} (bar {bar:e})"
+            );
+        }
     }
 }
