@@ -7,12 +7,12 @@
 //! tension-only stop. The stop's tightening and slackening are located as events.
 
 use nalgebra::{Cholesky, Matrix3, Matrix6, U6, UnitQuaternion, Vector3, Vector6};
-use spinsat_scenario::{BodyState, Case, Sample, Scenario, Trajectory, body_name};
+use spinsat_scenario::{BodyState, Sample, Scenario, body_name};
 
+use crate::SimError;
 use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
-use crate::ode::{HybridSystem, Stats};
-use crate::record::{Sampler, Sink, run_case};
-use crate::{Settings, SimError};
+use crate::ode::HybridSystem;
+use crate::record::{Deploy, Sampler};
 
 const BODY: usize = 13;
 const R: usize = 0;
@@ -157,19 +157,6 @@ impl Expand {
 
     fn base(k: usize) -> usize {
         BODY * (k + 1)
-    }
-
-    fn initial_state(&self, s: &Scenario) -> Vec<f64> {
-        let mut y = vec![0.0; self.dim()];
-        let sat = &s.satellite;
-        set_v3(&mut y, R, &sat.position_m);
-        set_quat(&mut y, Q, sat.attitude().as_ref());
-        set_v3(&mut y, V, &sat.velocity_m_s);
-        set_v3(&mut y, W, &sat.omega0_rad_s);
-        for k in 0..self.n {
-            self.attach(&mut y, k);
-        }
-        y
     }
 
     /// Write the rigidly-locked state of IPS k (stowed pose, co-rotating) into y.
@@ -364,13 +351,6 @@ impl Expand {
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&j_c);
         self.locked_factor = m.cholesky();
     }
-
-    fn release(&mut self, y: &mut [f64], k: usize) {
-        self.attach(y, k);
-        self.released[k] = true;
-        self.refresh_locked_factor();
-        self.taut[k] = self.tie_switch(y, k) > 0.0;
-    }
 }
 
 fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
@@ -507,23 +487,24 @@ impl Sampler for Expand {
     }
 }
 
-pub(crate) fn run(
-    scenario: &Scenario,
-    case: &Case,
-    paper: bool,
-    releases: &[f64],
-    settings: &Settings,
-    sink: Sink<'_>,
-) -> Result<(Trajectory, Stats), SimError> {
-    let mut sys = Expand::new(scenario, paper);
-    let mut y = sys.initial_state(scenario);
-    run_case(
-        &mut sys,
-        &mut y,
-        case,
-        releases,
-        settings,
-        sink,
-        |sys, k, y| sys.release(y, k),
-    )
+impl Deploy for Expand {
+    fn initial_state(&self, s: &Scenario) -> Vec<f64> {
+        let mut y = vec![0.0; self.dim()];
+        let sat = &s.satellite;
+        set_v3(&mut y, R, &sat.position_m);
+        set_quat(&mut y, Q, sat.attitude().as_ref());
+        set_v3(&mut y, V, &sat.velocity_m_s);
+        set_v3(&mut y, W, &sat.omega0_rad_s);
+        for k in 0..self.n {
+            self.attach(&mut y, k);
+        }
+        y
+    }
+
+    fn release(&mut self, k: usize, y: &mut [f64]) {
+        self.attach(y, k);
+        self.released[k] = true;
+        self.refresh_locked_factor();
+        self.taut[k] = self.tie_switch(y, k) > 0.0;
+    }
 }

@@ -202,8 +202,14 @@ pub fn simulate_streaming(
     };
     let paper = model == Model::Paper;
     match case.model {
-        ModelKind::Unfold => unfold::run(scenario, case, paper, &releases, settings, sink),
-        ModelKind::Expand => expand::run(scenario, case, paper, &releases, settings, sink),
+        ModelKind::Unfold => {
+            let sys = unfold::Unfold::new(scenario, paper);
+            record::run_case(sys, scenario, case, &releases, settings, sink)
+        }
+        ModelKind::Expand => {
+            let sys = expand::Expand::new(scenario, paper);
+            record::run_case(sys, scenario, case, &releases, settings, sink)
+        }
     }
 }
 

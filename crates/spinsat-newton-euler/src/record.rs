@@ -1,7 +1,7 @@
 //! The output side of an integration: the grid of requested instants (base grid, release
 //! times, extra rows after every event) and the conversion of a state to a [`Sample`].
 
-use spinsat_scenario::{Case, Sample, Trajectory};
+use spinsat_scenario::{Case, Sample, Scenario, Trajectory};
 
 /// Rows handed to the sink at a time.
 const STREAM_BLOCK: usize = 256;
@@ -17,6 +17,14 @@ use crate::{Settings, SimError};
 pub trait Sampler {
     /// The sample at (t, y).
     fn sample(&mut self, t: f64, y: &[f64]) -> Result<Sample, SimError>;
+}
+
+/// A model as [`run_case`] drives it: where it starts, and what releasing an IPS does.
+pub trait Deploy: HybridSystem + Sampler {
+    /// The state at t = 0, every IPS stowed.
+    fn initial_state(&self, s: &Scenario) -> Vec<f64>;
+    /// Release IPS k (the state may be adjusted).
+    fn release(&mut self, k: usize, y: &mut [f64]);
 }
 
 /// Collects samples at the case's output instants.
@@ -96,33 +104,32 @@ impl<S: Sampler> Output<S> for Recorder<'_, '_> {
     }
 }
 
-/// Integrate `sys` from `y` over `case`, releasing IPS k at `releases[k]` through
-/// `release(sys, k, y)` (several IPS released at the same instant are all released at
-/// that stop), and record the case's output grid, streaming it to `sink` as it grows.
-#[allow(clippy::too_many_arguments)]
-pub fn run_case<S: HybridSystem + Sampler>(
-    sys: &mut S,
-    y: &mut [f64],
+/// Integrate `sys` over `case` from its initial state, releasing IPS k at `releases[k]`
+/// (several IPS released at the same instant are all released at that stop), and record
+/// the case's output grid, streaming it to `sink` as it grows.
+pub fn run_case<S: Deploy>(
+    mut sys: S,
+    scenario: &Scenario,
     case: &Case,
     releases: &[f64],
     settings: &Settings,
     sink: Sink<'_>,
-    release: impl Fn(&mut S, usize, &mut [f64]),
 ) -> Result<(Trajectory, Stats), SimError> {
+    let mut y = sys.initial_state(scenario);
     let mut rec = Recorder::new(case, releases, sink);
     let mut release_at = |sys: &mut S, t: f64, y: &mut [f64]| {
         for (k, &tk) in releases.iter().enumerate() {
             if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
-                release(sys, k, y);
+                sys.release(k, y);
             }
         }
     };
     let stats = ode::integrate(
-        sys,
+        &mut sys,
         settings.method,
         0.0,
         case.end_s,
-        y,
+        &mut y,
         releases,
         &mut release_at,
         &mut rec,

@@ -5,12 +5,12 @@
 //! α̇ = 0 and no degree of freedom.
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
-use spinsat_scenario::{BodyState, Case, HingeState, Sample, Scenario, Trajectory, body_name};
+use spinsat_scenario::{BodyState, HingeState, Sample, Scenario, body_name};
 
+use crate::SimError;
 use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
-use crate::ode::{HybridSystem, Stats};
-use crate::record::{Sampler, Sink, run_case};
-use crate::{Settings, SimError};
+use crate::ode::HybridSystem;
+use crate::record::{Deploy, Sampler};
 
 const R0: usize = 0;
 const Q0: usize = 3;
@@ -104,31 +104,6 @@ impl Unfold {
                 ..Accel::default()
             },
         }
-    }
-
-    /// Free hinge k: it becomes a degree of freedom (numbered in IPS order).
-    fn release(&mut self, k: usize) {
-        self.released[k] = true;
-        let mut next = 0;
-        for k in 0..self.n {
-            self.dof[k] = self.released[k].then(|| {
-                next += 1;
-                next - 1
-            });
-        }
-    }
-
-    fn initial_state(&self, s: &Scenario) -> Vec<f64> {
-        let mut y = vec![0.0; self.dim()];
-        let sat = &s.satellite;
-        set_v3(&mut y, R0, &sat.position_m);
-        set_quat(&mut y, Q0, sat.attitude().as_ref());
-        set_v3(&mut y, V0, &sat.velocity_m_s);
-        set_v3(&mut y, W0, &sat.omega0_rad_s);
-        for k in 0..self.n {
-            y[HINGES + k] = self.alpha0;
-        }
-        y
     }
 
     fn geometry(&mut self, y: &[f64]) {
@@ -412,25 +387,31 @@ impl Sampler for Unfold {
     }
 }
 
-pub(crate) fn run(
-    scenario: &Scenario,
-    case: &Case,
-    paper: bool,
-    releases: &[f64],
-    settings: &Settings,
-    sink: Sink<'_>,
-) -> Result<(Trajectory, Stats), SimError> {
-    let mut sys = Unfold::new(scenario, paper);
-    let mut y = sys.initial_state(scenario);
-    run_case(
-        &mut sys,
-        &mut y,
-        case,
-        releases,
-        settings,
-        sink,
-        |sys, k, _| sys.release(k),
-    )
+impl Deploy for Unfold {
+    fn initial_state(&self, s: &Scenario) -> Vec<f64> {
+        let mut y = vec![0.0; self.dim()];
+        let sat = &s.satellite;
+        set_v3(&mut y, R0, &sat.position_m);
+        set_quat(&mut y, Q0, sat.attitude().as_ref());
+        set_v3(&mut y, V0, &sat.velocity_m_s);
+        set_v3(&mut y, W0, &sat.omega0_rad_s);
+        for k in 0..self.n {
+            y[HINGES + k] = self.alpha0;
+        }
+        y
+    }
+
+    /// Free hinge k: it becomes a degree of freedom (numbered in IPS order).
+    fn release(&mut self, k: usize, _y: &mut [f64]) {
+        self.released[k] = true;
+        let mut next = 0;
+        for k in 0..self.n {
+            self.dof[k] = self.released[k].then(|| {
+                next += 1;
+                next - 1
+            });
+        }
+    }
 }
 
 fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
