@@ -192,8 +192,8 @@ fn run(args: RunArgs) -> Result<()> {
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
     // The rows are formatted and written on a second thread while the integrator runs
-    // (for model U that is half of the process); the file appears only when both are
-    // done and well.
+    // (for model U, formatting the CSV is as much work as integrating it); the file
+    // appears only when both are done and well.
     let (simulated, written) = std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::channel::<Vec<spinsat_scenario::Sample>>();
         let writer = scope.spawn(move || {

@@ -3,14 +3,14 @@
 
 use spinsat_scenario::{Case, Sample, Scenario, Trajectory};
 
+use crate::ode::{self, HybridSystem, Output, Stats};
+use crate::{Settings, SimError};
+
 /// Rows handed to the sink at a time.
 const STREAM_BLOCK: usize = 256;
 
 /// Receives the recorded samples in order, in blocks, while the integration runs.
 pub type Sink<'s> = &'s mut dyn FnMut(&[Sample]);
-
-use crate::ode::{self, HybridSystem, Output, Stats};
-use crate::{Settings, SimError};
 
 /// A model that can turn its state at `t` into a trajectory sample (body states, loads,
 /// spring energy), in its current mode.
