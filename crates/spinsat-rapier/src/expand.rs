@@ -30,7 +30,7 @@ use crate::convert::{pose, uq_from, v_from, v_to};
 use crate::model::{ExpandModel, Inertial};
 use crate::run::{Pulse, RowFlags, RunOutput, StopEvent, check_states, composite_states, unit};
 use crate::schedule::{Clock, insert_times};
-use crate::unfold::{insert_body, new_world};
+use crate::unfold::{insert_body, new_world, stowed_composite};
 
 /// The connection law of one IPS evaluated at one state.
 #[derive(Clone, Copy, Debug, Default)]
@@ -211,18 +211,7 @@ impl<'m> ExpandSim<'m> {
         let init = model.initial;
         let locked = vec![true; model.n];
         let composite = model.composite(&locked);
-        let w_n = init.q * init.w_rad_s;
-        let com_n = init.q * composite.com_m;
-        let sat = insert_body(
-            &mut world,
-            RigidBodyBuilder::dynamic()
-                .pose(pose(&init.r_m, &init.q))
-                .additional_mass_properties(composite.to_parry())
-                .linvel(v_to(&(init.v_m_s + w_n.cross(&com_n))))
-                .angvel(v_to(&w_n))
-                .can_sleep(false)
-                .gyroscopic_forces_enabled(true),
-        );
+        let sat = insert_body(&mut world, stowed_composite(&init, &composite));
         ExpandSim {
             model,
             world,

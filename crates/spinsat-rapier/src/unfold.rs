@@ -27,7 +27,7 @@ use spinsat_scenario::{BodyState, HingeState, Sample};
 
 use crate::ReferenceError;
 use crate::convert::{pose, q_from, uq_from, v_from, v_to};
-use crate::model::{Inertial, UnfoldModel};
+use crate::model::{Inertial, InitialState, UnfoldModel};
 use crate::run::{RowFlags, RunOutput, body_state, check_states, composite_states, unit};
 use crate::schedule::Clock;
 
@@ -79,6 +79,16 @@ fn dynamic_body(r_m: &Vector3<f64>, q: &UnitQuaternion<f64>, body: &Inertial) ->
         .additional_mass_properties(body.to_parry())
         .can_sleep(false)
         .gyroscopic_forces_enabled(true)
+}
+
+/// The satellite with every IPS locked, as one rigid body at the initial state: the
+/// satellite's velocity and spin, carried to the composite's CoM (off the satellite's).
+pub(crate) fn stowed_composite(init: &InitialState, composite: &Inertial) -> RigidBodyBuilder {
+    let w_n = init.q * init.w_rad_s;
+    let com_n = init.q * composite.com_m;
+    dynamic_body(&init.r_m, &init.q, composite)
+        .linvel(v_to(&(init.v_m_s + w_n.cross(&com_n))))
+        .angvel(v_to(&w_n))
 }
 
 // ----------------------------------------------------------------------------------------
@@ -268,14 +278,7 @@ impl<'m> ImpulseSim<'m> {
         let init = model.initial;
         let locked = vec![true; model.n];
         let composite = model.composite(&locked);
-        let w_n = init.q * init.w_rad_s;
-        let com_n = init.q * composite.com_m;
-        let sat = insert_body(
-            &mut world,
-            dynamic_body(&init.r_m, &init.q, &composite)
-                .linvel(v_to(&(init.v_m_s + w_n.cross(&com_n))))
-                .angvel(v_to(&w_n)),
-        );
+        let sat = insert_body(&mut world, stowed_composite(&init, &composite));
         ImpulseSim {
             model,
             world,
