@@ -167,6 +167,10 @@ pub struct Satellite {
     pub height_m: f64,
     /// Central inertia J0 in B0, kg·m² (the solid cylinder unless the fixture overrides it).
     pub inertia_kg_m2: Matrix3<f64>,
+    /// The inertia the fixture gives explicitly (`satellite.inertia_kg_m2`), if any: a
+    /// model that derives mass properties from shapes of its own uses this instead of its
+    /// shape only when it is given.
+    pub inertia_given_kg_m2: Option<Matrix3<f64>>,
     /// Initial CoM position in N, m.
     pub position_m: Vector3<f64>,
     /// Initial CoM velocity in N, m/s.
@@ -682,16 +686,18 @@ impl Validator<'_> {
         let mass_kg = self.positive("satellite.mass_kg", s.mass_kg);
         let radius_m = self.positive("satellite.radius_m", s.radius_m);
         let height_m = self.positive("satellite.height_m", s.height_m);
-        let inertia_kg_m2 = match s.inertia_kg_m2 {
-            Some(rows) => self.inertia("satellite.inertia_kg_m2", rows),
-            None => mass::solid_cylinder_x(mass_kg, radius_m, height_m).inertia_kg_m2,
-        };
+        let inertia_given_kg_m2 = s
+            .inertia_kg_m2
+            .map(|rows| self.inertia("satellite.inertia_kg_m2", rows));
+        let inertia_kg_m2 = inertia_given_kg_m2
+            .unwrap_or_else(|| mass::solid_cylinder_x(mass_kg, radius_m, height_m).inertia_kg_m2);
         let euler = self.vector("satellite.euler_deg", s.euler_deg);
         let satellite = Satellite {
             mass_kg,
             radius_m,
             height_m,
             inertia_kg_m2,
+            inertia_given_kg_m2,
             position_m: self.vector("satellite.position_m", s.position_m),
             velocity_m_s: self.vector("satellite.velocity_m_s", s.velocity_m_s),
             euler_rad: [
