@@ -4,9 +4,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use rayon::prelude::*;
-use spinsat_compare::report::{CaseRuns, ReportFile, ReportInput};
 use spinsat_newton_euler::{Model, Settings};
 use spinsat_rapier::{ConvergenceTable, ReferenceSettings};
+use spinsat_report::{CaseRuns, ReportFile, ReportInput};
 use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
 
 /// The four models' trajectories of one case.
@@ -220,7 +220,7 @@ pub fn report_files(
             .collect(),
         fixture_label: fixture_label.into(),
     };
-    Ok(spinsat_compare::report::render(&input)?)
+    Ok(spinsat_report::render(&input)?)
 }
 
 /// Write the report into `dir` so that an interrupted run leaves the previous report

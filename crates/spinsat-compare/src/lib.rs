@@ -92,18 +92,16 @@ pub mod convergence;
 pub mod deviation;
 mod error;
 pub mod events;
-pub mod figures;
 pub mod golden;
 pub mod kinematics;
 pub mod metrics;
 pub mod render;
-pub mod report;
 pub mod resample;
 pub mod series;
 
 pub use audit::{
     Audit, AuditMetric, AuditSeries, AuditSummary, DECADE_FLOOR, EnergyRise, Figure, Scale,
-    Tolerance, Verdict, audit,
+    Tolerance, Verdict, analytic_tolerances, audit, reference_tolerances,
 };
 pub use convergence::{
     Norm, Quantity, order_known, order_three, orders_known, orders_three, richardson,

@@ -16,7 +16,7 @@
 
 use nalgebra::Vector3;
 use spinsat_newton_euler::SimError;
-use spinsat_newton_euler::ode::{HybridSystem, Method, Output, integrate};
+use spinsat_newton_euler::ode::{HybridSystem, Integration, Method, Output};
 
 const OMEGA: f64 = 10.0;
 const ANCHOR_RADIUS: f64 = 0.6;
@@ -106,17 +106,15 @@ fn main() {
                     atol: rtol / 10.0,
                     max_step_s: 1.0,
                 };
-                let st = integrate(
-                    &mut sys,
+                let span = Integration {
                     method,
-                    0.0,
-                    0.5,
-                    &mut y,
-                    &[],
-                    &mut |_, _, _| {},
-                    &mut End(false),
-                )
-                .expect("the whirl integrates");
+                    t0_s: 0.0,
+                    t_end_s: 0.5,
+                    stops_s: &[],
+                };
+                let st = span
+                    .run(&mut sys, &mut y, &mut |_, _, _| {}, &mut End(false))
+                    .expect("the whirl integrates");
                 cells.push(format!("{} ({})", st.steps, st.rejected));
             }
             println!(

@@ -6,11 +6,11 @@
 //! after release it is a free body acted on by its 6-DOF spring–damper and its
 //! tension-only stop. The stop's tightening and slackening are located as events.
 
-use nalgebra::{Cholesky, Matrix3, Matrix6, U6, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix3, Matrix6, U6, UnitQuaternion, Vector3};
 use spinsat_scenario::{BodyState, Sample, Scenario, body_name};
 
 use crate::SimError;
-use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
+use crate::kin::{self, quat_rate, set_quat, set_v3, stack, v3};
 use crate::ode::HybridSystem;
 use crate::record::{Deploy, Sampler};
 
@@ -351,10 +351,6 @@ impl Expand {
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&j_c);
         self.locked_factor = m.cholesky();
     }
-}
-
-fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
-    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
 impl HybridSystem for Expand {

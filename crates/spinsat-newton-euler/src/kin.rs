@@ -1,7 +1,7 @@
 //! Small kinematic helpers: state slicing, quaternion rates, the SO(3) logarithm and the
 //! inverse right Jacobian, an allocation-free Cholesky solve.
 
-use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 /// Read a 3-vector at `i`.
 #[inline]
@@ -155,4 +155,9 @@ mod tests {
             );
         }
     }
+}
+
+/// The 6-vector (a; b).
+pub fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }

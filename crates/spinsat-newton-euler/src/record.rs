@@ -124,16 +124,13 @@ pub fn run_case<S: Deploy>(
             }
         }
     };
-    let stats = ode::integrate(
-        &mut sys,
-        settings.method,
-        0.0,
-        case.end_s,
-        &mut y,
-        releases,
-        &mut release_at,
-        &mut rec,
-    )?;
+    let span = ode::Integration {
+        method: settings.method,
+        t0_s: 0.0,
+        t_end_s: case.end_s,
+        stops_s: releases,
+    };
+    let stats = span.run(&mut sys, &mut y, &mut release_at, &mut rec)?;
     rec.stream();
     Ok((rec.trajectory, stats))
 }

@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use spinsat_scenario::{BodyState, HingeState, Sample, Scenario, body_name};
 
 use crate::SimError;
-use crate::kin::{self, quat_rate, set_quat, set_v3, v3};
+use crate::kin::{self, quat_rate, set_quat, set_v3, stack, v3};
 use crate::ode::HybridSystem;
 use crate::record::{Deploy, Sampler};
 
@@ -414,6 +414,3 @@ impl Deploy for Unfold {
     }
 }
 
-fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
-    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
-}

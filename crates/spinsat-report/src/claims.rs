@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use spinsat_scenario::ModelKind;
 
-use crate::render::{fmt_sig, fmt_trim};
+use spinsat_compare::{fmt_sig, fmt_trim};
 
 /// What a claim is about; each has one measure, stated in the table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

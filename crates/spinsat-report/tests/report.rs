@@ -11,7 +11,7 @@
 use std::collections::BTreeSet;
 
 use nalgebra::{UnitQuaternion, Vector3};
-use spinsat_compare::report::{CaseRuns, ReportError, ReportInput, render};
+use spinsat_report::{CaseRuns, ReportError, ReportInput, render};
 use spinsat_scenario::{BodyState, Case, HingeState, ModelKind, Sample, Scenario, Trajectory};
 
 /// How a synthetic run differs from the exact one.
@@ -225,7 +225,7 @@ fn scenario_and_runs() -> (Scenario, Vec<Runs>) {
     (s, all)
 }
 
-fn markdown(files: &[spinsat_compare::report::ReportFile]) -> String {
+fn markdown(files: &[spinsat_report::ReportFile]) -> String {
     assert_eq!(files[0].path.to_str(), Some("validation.md"));
     String::from_utf8(files[0].bytes.clone()).unwrap()
 }

@@ -6,7 +6,7 @@ use std::fmt::Write;
 use nalgebra::{Matrix3, Vector3};
 use spinsat_scenario::{ModelKind, Pose, Scenario};
 
-use crate::render::{fmt_sig, fmt_trim};
+use spinsat_compare::{fmt_sig, fmt_trim};
 
 fn num(x: f64) -> String {
     fmt_trim(x, 6)
