@@ -112,6 +112,11 @@ pub fn jr_inv_t_mul(
     g - tg * 0.5 + theta.cross(&tg) * c
 }
 
+/// The 6-vector (a; b).
+pub fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,9 +160,4 @@ mod tests {
             );
         }
     }
-}
-
-/// The 6-vector (a; b).
-pub fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
-    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
