@@ -413,4 +413,3 @@ impl Deploy for Unfold {
         }
     }
 }
-

@@ -1,0 +1,216 @@
+//! The validated parameter types: satellite, IPS set, model U and E parameters, cases.
+
+use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3};
+use serde::Deserialize;
+
+use crate::mass::MassProperties;
+
+/// Which of the paper's two deployment models a working condition uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// Model U: spring-hinge unfolding (paper §3.1).
+    Unfold,
+    /// Model E: spring expansion (paper §3.2).
+    Expand,
+}
+
+impl ModelKind {
+    /// The name used in fixtures and output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelKind::Unfold => "unfold",
+            ModelKind::Expand => "expand",
+        }
+    }
+}
+
+/// Shape of an inflated IPS in model E.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IpsShape {
+    /// Thin membrane shell, J = ⅔ m R².
+    ThinShell,
+    /// Solid sphere, J = ⅖ m R².
+    SolidSphere,
+}
+
+/// The satellite (body 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Satellite {
+    /// Mass m0, kg.
+    pub mass_kg: f64,
+    /// Cylinder radius, m.
+    pub radius_m: f64,
+    /// Cylinder height (along the spin axis x), m.
+    pub height_m: f64,
+    /// Central inertia J0 in B0, kg·m² (the solid cylinder unless the fixture overrides it).
+    pub inertia_kg_m2: Matrix3<f64>,
+    /// The inertia the fixture gives explicitly (`satellite.inertia_kg_m2`), if any: a
+    /// model that derives mass properties from shapes of its own uses this instead of its
+    /// shape only when it is given.
+    pub inertia_given_kg_m2: Option<Matrix3<f64>>,
+    /// Initial CoM position in N, m.
+    pub position_m: Vector3<f64>,
+    /// Initial CoM velocity in N, m/s.
+    pub velocity_m_s: Vector3<f64>,
+    /// Initial attitude, intrinsic z-y′-x″: (yaw, pitch, roll), rad.
+    pub euler_rad: [f64; 3],
+    /// Initial angular velocity in B0, rad/s.
+    pub omega0_rad_s: Vector3<f64>,
+}
+
+impl Satellite {
+    /// Mass properties of the satellite.
+    pub fn mass_properties(&self) -> MassProperties {
+        MassProperties {
+            mass_kg: self.mass_kg,
+            inertia_kg_m2: self.inertia_kg_m2,
+        }
+    }
+
+    /// Initial attitude q0 (body → N), R = Rz(yaw)·Ry(pitch)·Rx(roll).
+    pub fn attitude(&self) -> UnitQuaternion<f64> {
+        let [yaw, pitch, roll] = self.euler_rad;
+        UnitQuaternion::from_euler_angles(roll, pitch, yaw)
+    }
+}
+
+/// The set of IPS, evenly spaced about the spin axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IpsSet {
+    /// Number of IPS n ≥ 1.
+    pub count: usize,
+    /// Mass of each IPS, kg.
+    pub mass_kg: f64,
+}
+
+impl IpsSet {
+    /// Azimuth φ_k = 2π k / n of IPS `k` (0-based here; the paper's k − 1).
+    pub fn phase_rad(&self, k: usize) -> f64 {
+        std::f64::consts::TAU * k as f64 / self.count as f64
+    }
+
+    /// Radial unit vector e_k = (0, cos φ_k, sin φ_k) in B0.
+    pub fn radial(&self, k: usize) -> Vector3<f64> {
+        let phi = self.phase_rad(k);
+        Vector3::new(0.0, phi.cos(), phi.sin())
+    }
+
+    /// Tangential unit vector t_k = x̂ × e_k in B0.
+    pub fn tangential(&self, k: usize) -> Vector3<f64> {
+        Vector3::x().cross(&self.radial(k))
+    }
+
+    /// Rotation about x by φ_k: maps the reference directions (ŷ, ẑ) onto (e_k, t_k).
+    pub fn azimuth_rotation(&self, k: usize) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.phase_rad(k))
+    }
+}
+
+/// Model U parameters: each IPS a cuboid pack on a hinge along x (SPEC §3, §4).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnfoldParams {
+    /// Hinge line through P_k = hinge_radius·e_k, m.
+    pub hinge_radius_m: f64,
+    /// Pack edge along the hinge (x), m.
+    pub pack_length_m: f64,
+    /// Pack edge along the lever (e_k at α = 0), m.
+    pub pack_width_m: f64,
+    /// Pack edge along t_k at α = 0, m.
+    pub pack_thickness_m: f64,
+    /// Lever d from the hinge line to the pack CoM, m.
+    pub com_lever_m: f64,
+    /// Stowed hinge angle α0, rad (α = 0 is deployed).
+    pub stowed_angle_rad: f64,
+    /// K of paper eq. 8, s⁻².
+    pub stiffness_per_s2: f64,
+    /// Ξ of paper eq. 8, s⁻¹.
+    pub damping_per_s: f64,
+}
+
+/// Model E parameters: each IPS a free sphere tied by a 6-DOF spring and a stop (SPEC §5).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExpandParams {
+    /// Shape of the inflated IPS.
+    pub shape: IpsShape,
+    /// Sphere radius R_s, m.
+    pub sphere_radius_m: f64,
+    /// Stowed CoM at stowed_radius·e_k, m.
+    pub stowed_radius_m: f64,
+    /// Spring anchor ξ_k = anchor_radius·e_k, m.
+    pub anchor_radius_m: f64,
+    /// Stop tie from a_k = tie_radius·e_k to the IPS CoM, m.
+    pub tie_radius_m: f64,
+    /// Taut tie length L_max, m.
+    pub tie_length_m: f64,
+    /// 6×6 stiffness [K_fr K_fq; K_τr K_τq] (paper eq. 11), acting on [Δ; θ] in Bk.
+    pub stiffness: Matrix6<f64>,
+    /// 6×6 damping [Ξ_fr Ξ_fq; Ξ_τr Ξ_τq] (paper eq. 11), acting on [Δ̇; ω_rel] in Bk.
+    pub damping: Matrix6<f64>,
+    /// Stop stiffness k_stop, N/m.
+    pub stop_stiffness_n_per_m: f64,
+    /// Stop damping c_stop, N·s/m.
+    pub stop_damping_n_s_per_m: f64,
+}
+
+/// One named working condition (`[[case]]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// Unique name, e.g. `unfold-te0.01`.
+    pub name: String,
+    /// Which model the case runs.
+    pub model: ModelKind,
+    /// Release interval te: IPS k (0-based) is released at k·te, s.
+    pub interval_s: f64,
+    /// End of the simulated horizon, s.
+    pub end_s: f64,
+    /// Base output step, s.
+    pub output_step_s: f64,
+    /// Step of the extra output rows after every event, s (None: no extra rows).
+    pub event_step_s: Option<f64>,
+    /// Length of the window of extra rows after every event, s.
+    pub event_window_s: f64,
+}
+
+impl Case {
+    /// Release time t_k = k·te of IPS `k` (0-based), s.
+    pub fn release_time_s(&self, k: usize) -> f64 {
+        k as f64 * self.interval_s
+    }
+
+    /// Release times of all `n` IPS, s.
+    pub fn release_times_s(&self, n: usize) -> Vec<f64> {
+        (0..n).map(|k| self.release_time_s(k)).collect()
+    }
+
+    /// The base output grid: 0, h, 2h, … up to and including `end_s`. Computed as i·h
+    /// (never by accumulation) so every model lands on the same instants.
+    pub fn base_output_times_s(&self) -> Vec<f64> {
+        let n = (self.end_s / self.output_step_s * (1.0 + 1e-12)).floor() as usize;
+        let mut times: Vec<f64> = (0..=n).map(|i| i as f64 * self.output_step_s).collect();
+        if self.end_s - times[n] > 1e-9 * self.output_step_s {
+            times.push(self.end_s);
+        }
+        times
+    }
+
+    /// Extra output instants after an event at `t_event_s`: the event itself, then every
+    /// `event_step_s` for `event_window_s`, all clipped to the horizon (an event after
+    /// `end_s` gives none).
+    pub fn event_output_times_s(&self, t_event_s: f64) -> Vec<f64> {
+        if t_event_s > self.end_s {
+            return Vec::new();
+        }
+        let mut times = vec![t_event_s];
+        if let Some(step) = self.event_step_s {
+            let n = (self.event_window_s / step).round() as usize;
+            times.extend(
+                (1..=n)
+                    .map(|j| t_event_s + j as f64 * step)
+                    .filter(|&t| t < self.end_s),
+            );
+        }
+        times
+    }
+}

@@ -1,0 +1,333 @@
+//! Validation of the raw fixture: every rule names the field path and the value.
+
+use nalgebra::{Matrix3, Matrix6, Vector3};
+
+use super::raw::{RawBlock, RawScenario};
+use super::{Case, ExpandParams, IpsSet, Satellite, Scenario, UnfoldParams};
+use crate::error::ScenarioError;
+use crate::mass;
+
+pub(super) fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
+    let (line, column) = match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            (line, column)
+        }
+        None => (1, 1),
+    };
+    ScenarioError::Syntax {
+        file: file.into(),
+        line,
+        column,
+        message: e.message().trim().to_string(),
+    }
+}
+
+/// Validate a parsed fixture: the scenario, or the first rule it breaks.
+pub(super) fn validate(raw: RawScenario, file: &str) -> Result<Scenario, ScenarioError> {
+    let mut v = Validator { file, error: None };
+    let scenario = v.scenario(raw, file);
+    match v.error {
+        Some(e) => Err(e),
+        None => Ok(scenario),
+    }
+}
+
+/// Collects the first validation failure while the raw fixture is converted.
+struct Validator<'a> {
+    file: &'a str,
+    error: Option<ScenarioError>,
+}
+
+impl Validator<'_> {
+    fn fail(&mut self, path: impl Into<String>, message: String) {
+        if self.error.is_none() {
+            self.error = Some(ScenarioError::Field {
+                file: self.file.into(),
+                path: path.into(),
+                message,
+            });
+        }
+    }
+
+    fn finite(&mut self, path: &str, x: f64) -> f64 {
+        if !x.is_finite() {
+            self.fail(path, format!("must be a finite number, got {x}"));
+        }
+        x
+    }
+
+    fn positive(&mut self, path: &str, x: f64) -> f64 {
+        if self.finite(path, x) <= 0.0 && x.is_finite() {
+            self.fail(path, format!("must be > 0, got {x}"));
+        }
+        x
+    }
+
+    fn non_negative(&mut self, path: &str, x: f64) -> f64 {
+        if self.finite(path, x) < 0.0 {
+            self.fail(path, format!("must be ≥ 0, got {x}"));
+        }
+        x
+    }
+
+    fn vector(&mut self, path: &str, x: [f64; 3]) -> Vector3<f64> {
+        for (i, &xi) in x.iter().enumerate() {
+            self.finite(&format!("{path}[{i}]"), xi);
+        }
+        Vector3::from(x)
+    }
+
+    fn block(&mut self, path: &str, b: RawBlock) -> Matrix3<f64> {
+        match b {
+            RawBlock::Scalar(s) => Matrix3::identity() * self.finite(path, s),
+            RawBlock::Full(rows) => {
+                for (i, row) in rows.iter().enumerate() {
+                    for (j, &x) in row.iter().enumerate() {
+                        self.finite(&format!("{path}[{i}][{j}]"), x);
+                    }
+                }
+                Matrix3::from_fn(|i, j| rows[i][j])
+            }
+        }
+    }
+
+    /// A 6×6 connection matrix must be symmetric positive semi-definite (a stiffness or
+    /// damping that can create energy is not a spring or a damper).
+    fn symmetric_psd(&mut self, path: &str, m: &Matrix6<f64>) {
+        if !m.iter().all(|x| x.is_finite()) {
+            return; // already reported
+        }
+        let scale = m.abs().max().max(f64::MIN_POSITIVE);
+        let asym = (m - m.transpose()).abs().max();
+        if asym > 1e-12 * scale {
+            self.fail(
+                path,
+                format!(
+                    "the 6x6 block matrix must be symmetric (the cross blocks transposes of each other), asymmetry {asym:e}"
+                ),
+            );
+            return;
+        }
+        let min_eig = m.symmetric_eigen().eigenvalues.min();
+        if min_eig < -1e-12 * scale {
+            self.fail(
+                path,
+                format!(
+                    "the 6x6 block matrix must be positive semi-definite, smallest eigenvalue {min_eig:e}"
+                ),
+            );
+        }
+    }
+
+    fn inertia(&mut self, path: &str, rows: [[f64; 3]; 3]) -> Matrix3<f64> {
+        let j = self.block(path, RawBlock::Full(rows));
+        if !j.iter().all(|x| x.is_finite()) {
+            return j;
+        }
+        let scale = j.abs().max().max(f64::MIN_POSITIVE);
+        if (j - j.transpose()).abs().max() > 1e-12 * scale {
+            self.fail(
+                path,
+                format!("an inertia tensor must be symmetric, got {rows:?}"),
+            );
+            return j;
+        }
+        let mut e: Vec<f64> = j.symmetric_eigen().eigenvalues.iter().copied().collect();
+        e.sort_by(f64::total_cmp);
+        if e[0] <= 0.0 {
+            self.fail(
+                path,
+                format!("an inertia tensor must be positive definite, principal moments {e:?}"),
+            );
+        } else if e[0] + e[1] < e[2] * (1.0 - 1e-12) {
+            self.fail(
+                path,
+                format!(
+                    "principal moments {e:?} break the triangle inequality I1 + I2 ≥ I3 (no mass distribution has them)"
+                ),
+            );
+        }
+        j
+    }
+
+    fn scenario(&mut self, raw: RawScenario, file: &str) -> Scenario {
+        let s = &raw.satellite;
+        let mass_kg = self.positive("satellite.mass_kg", s.mass_kg);
+        let radius_m = self.positive("satellite.radius_m", s.radius_m);
+        let height_m = self.positive("satellite.height_m", s.height_m);
+        let inertia_given_kg_m2 = s
+            .inertia_kg_m2
+            .map(|rows| self.inertia("satellite.inertia_kg_m2", rows));
+        let inertia_kg_m2 = inertia_given_kg_m2
+            .unwrap_or_else(|| mass::solid_cylinder_x(mass_kg, radius_m, height_m).inertia_kg_m2);
+        let euler = self.vector("satellite.euler_deg", s.euler_deg);
+        let satellite = Satellite {
+            mass_kg,
+            radius_m,
+            height_m,
+            inertia_kg_m2,
+            inertia_given_kg_m2,
+            position_m: self.vector("satellite.position_m", s.position_m),
+            velocity_m_s: self.vector("satellite.velocity_m_s", s.velocity_m_s),
+            euler_rad: [
+                euler.x.to_radians(),
+                euler.y.to_radians(),
+                euler.z.to_radians(),
+            ],
+            omega0_rad_s: self.vector("satellite.omega0_rad_s", s.omega0_rad_s),
+        };
+
+        if raw.ips.count < 1 {
+            self.fail(
+                "ips.count",
+                format!("at least one IPS is needed, got {}", raw.ips.count),
+            );
+        }
+        let ips = IpsSet {
+            count: raw.ips.count.max(1) as usize,
+            mass_kg: self.positive("ips.mass_kg", raw.ips.mass_kg),
+        };
+
+        let u = &raw.unfold;
+        let unfold = UnfoldParams {
+            hinge_radius_m: self.positive("unfold.hinge_radius_m", u.hinge_radius_m),
+            pack_length_m: self.positive("unfold.pack_length_m", u.pack_length_m),
+            pack_width_m: self.positive("unfold.pack_width_m", u.pack_width_m),
+            pack_thickness_m: self.positive("unfold.pack_thickness_m", u.pack_thickness_m),
+            com_lever_m: self.positive("unfold.com_lever_m", u.com_lever_m),
+            stowed_angle_rad: self
+                .finite("unfold.stowed_angle_deg", u.stowed_angle_deg)
+                .to_radians(),
+            stiffness_per_s2: self.non_negative("unfold.stiffness_per_s2", u.stiffness_per_s2),
+            damping_per_s: self.non_negative("unfold.damping_per_s", u.damping_per_s),
+        };
+
+        let e = &raw.expand;
+        let k = &e.stiffness;
+        let stiffness = self.six_by_six(
+            "expand.stiffness",
+            [
+                ("force_disp_n_per_m", k.force_disp_n_per_m),
+                ("force_rot_n_per_rad", k.force_rot_n_per_rad),
+                ("torque_disp_n", k.torque_disp_n),
+                ("torque_rot_n_m_per_rad", k.torque_rot_n_m_per_rad),
+            ],
+        );
+        let c = &e.damping;
+        let damping = self.six_by_six(
+            "expand.damping",
+            [
+                ("force_disp_n_s_per_m", c.force_disp_n_s_per_m),
+                ("force_rot_n_s_per_rad", c.force_rot_n_s_per_rad),
+                ("torque_disp_n_s", c.torque_disp_n_s),
+                ("torque_rot_n_m_s_per_rad", c.torque_rot_n_m_s_per_rad),
+            ],
+        );
+        let expand = ExpandParams {
+            shape: e.shape,
+            sphere_radius_m: self.positive("expand.sphere_radius_m", e.sphere_radius_m),
+            stowed_radius_m: self.positive("expand.stowed_radius_m", e.stowed_radius_m),
+            anchor_radius_m: self.positive("expand.anchor_radius_m", e.anchor_radius_m),
+            tie_radius_m: self.positive("expand.tie_radius_m", e.tie_radius_m),
+            tie_length_m: self.positive("expand.tie_length_m", e.tie_length_m),
+            stiffness,
+            damping,
+            stop_stiffness_n_per_m: self
+                .non_negative("expand.stop.stiffness_n_per_m", e.stop.stiffness_n_per_m),
+            stop_damping_n_s_per_m: self
+                .non_negative("expand.stop.damping_n_s_per_m", e.stop.damping_n_s_per_m),
+        };
+        if expand.stowed_radius_m - expand.tie_radius_m > expand.tie_length_m {
+            self.fail(
+                "expand.stowed_radius_m",
+                format!(
+                    "the stowed IPS ({} m) would already stretch the tie (from {} m, {} m long)",
+                    expand.stowed_radius_m, expand.tie_radius_m, expand.tie_length_m
+                ),
+            );
+        }
+
+        if raw.case.is_empty() {
+            self.fail("case", "the fixture defines no [[case]]".into());
+        }
+        let mut cases: Vec<Case> = Vec::new();
+        for (i, rc) in raw.case.into_iter().enumerate() {
+            let p = |f: &str| format!("case[{i}].{f}");
+            if rc.name.trim().is_empty() {
+                self.fail(p("name"), "must not be empty".into());
+            }
+            if let Some(j) = cases.iter().position(|c| c.name == rc.name) {
+                self.fail(
+                    p("name"),
+                    format!("duplicate case name `{}` (also case[{j}])", rc.name),
+                );
+            }
+            let interval_s = self.non_negative(&p("interval_s"), rc.interval_s);
+            let end_s = self.positive(&p("end_s"), rc.end_s);
+            let last_release = (ips.count - 1) as f64 * interval_s;
+            if end_s.is_finite() && interval_s.is_finite() && end_s <= last_release {
+                self.fail(
+                    p("end_s"),
+                    format!(
+                        "{end_s} s ends before the last release at {last_release} s ({} IPS every {interval_s} s)",
+                        ips.count
+                    ),
+                );
+            }
+            let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
+            let event_step_s = rc
+                .event_step_s
+                .map(|x| self.positive(&p("event_step_s"), x));
+            let event_window_s = match (rc.event_step_s, rc.event_window_s) {
+                (Some(_), Some(w)) => self.positive(&p("event_window_s"), w),
+                (None, Some(w)) => {
+                    self.fail(
+                        p("event_window_s"),
+                        format!("given ({w}) without event_step_s"),
+                    );
+                    w
+                }
+                (Some(_), None) => {
+                    self.fail(
+                        p("event_window_s"),
+                        "missing: event_step_s needs a window".into(),
+                    );
+                    0.0
+                }
+                (None, None) => 0.0,
+            };
+            cases.push(Case {
+                name: rc.name,
+                model: rc.model,
+                interval_s,
+                end_s,
+                output_step_s,
+                event_step_s,
+                event_window_s,
+            });
+        }
+
+        Scenario {
+            source: file.into(),
+            satellite,
+            ips,
+            unfold,
+            expand,
+            cases,
+        }
+    }
+
+    fn six_by_six(&mut self, path: &str, blocks: [(&str, RawBlock); 4]) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        for (b, (name, raw)) in blocks.into_iter().enumerate() {
+            let block = self.block(&format!("{path}.{name}"), raw);
+            let (r, c) = ((b / 2) * 3, (b % 2) * 3);
+            m.fixed_view_mut::<3, 3>(r, c).copy_from(&block);
+        }
+        self.symmetric_psd(path, &m);
+        m
+    }
+}
