@@ -4,8 +4,9 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use spinsat_compare::golden::{self, GoldenDiff, analytic_path, decimation, reference_path};
+use spinsat_compare::{Subject, VerdictTable};
 use spinsat_newton_euler::{Model, Settings};
 use spinsat_scenario::{Case, Scenario, Trajectory};
 
@@ -24,7 +25,7 @@ pub fn write_analytic(s: &Scenario, dir: &Path) -> Result<()> {
             let t = spinsat_newton_euler::simulate(s, case, model, &golden_settings())
                 .with_context(|| format!("{} {}", case.name, model.as_str()))?;
             let path = analytic_path(dir, case, model.as_str());
-            golden::decimate(&t, &decimation(case)).write_csv(&path)?;
+            golden::decimate(&t, &decimation(s, case, &t, false)?).write_csv(&path)?;
             eprintln!("wrote {}", path.display());
         }
     }
@@ -32,9 +33,9 @@ pub fn write_analytic(s: &Scenario, dir: &Path) -> Result<()> {
 }
 
 /// Write a reference golden (the trajectory is computed by the caller).
-pub fn write_reference(case: &Case, traj: &Trajectory, dir: &Path) -> Result<()> {
+pub fn write_reference(s: &Scenario, case: &Case, traj: &Trajectory, dir: &Path) -> Result<()> {
     let path = reference_path(dir, case);
-    golden::decimate(traj, &decimation(case)).write_csv(&path)?;
+    golden::decimate(traj, &decimation(s, case, traj, true)?).write_csv(&path)?;
     eprintln!("wrote {}", path.display());
     Ok(())
 }
@@ -45,17 +46,51 @@ pub fn check_analytic(s: &Scenario, dir: &Path) -> Result<Vec<(String, GoldenDif
     for case in &s.cases {
         for model in MODELS {
             let path = analytic_path(dir, case, model.as_str());
-            let g = Trajectory::read_csv(&path).with_context(|| {
-                format!(
-                    "golden of {} {} (make it with `spinsat golden`)",
-                    case.name,
-                    model.as_str()
-                )
-            })?;
+            let g = Trajectory::read_csv(&path)
+                .with_context(|| format!("golden of {} {}", case.name, model.as_str()))?;
             let t = spinsat_newton_euler::simulate(s, case, model, &Settings::default())?;
             let d = golden::check(&g, &t).with_context(|| path.display().to_string())?;
             out.push((format!("{} {}", case.name, model.as_str()), d));
         }
+    }
+    Ok(out)
+}
+
+/// `dir` holds goldens (its `analytic/` and `reference/` folders), or an error saying how
+/// to point at them.
+pub fn require_dir(dir: &Path) -> Result<()> {
+    for sub in ["analytic", "reference"] {
+        if !dir.join(sub).is_dir() {
+            bail!(
+                "{} has no `{sub}` folder of goldens; give the folder that holds them with --dir DIR (`spinsat golden --dir DIR` writes them)",
+                dir.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Judge the coupled model, at its default settings, against the reference golden of
+/// every case: the verdict of `spinsat compare` at its default bars.
+pub fn check_reference(s: &Scenario, dir: &Path) -> Result<Vec<(String, VerdictTable)>> {
+    let mut out = Vec::new();
+    for case in &s.cases {
+        let path = reference_path(dir, case);
+        let g = Trajectory::read_csv(&path)
+            .with_context(|| format!("reference golden of {}", case.name))?;
+        let t = spinsat_newton_euler::simulate(s, case, Model::Coupled, &Settings::default())?;
+        let ff = spinsat_newton_euler::simulate(s, case, Model::FreeFlight, &Settings::default())?;
+        let (gn, tn) = (path.display().to_string(), format!("coupled {}", case.name));
+        let bars = spinsat_compare::Bars::default_for(case.model);
+        let v = spinsat_compare::judge(
+            s,
+            case,
+            &Subject::new(&tn, &t),
+            &Subject::new(&gn, &g),
+            &ff,
+            &bars,
+        )?;
+        out.push((format!("{} coupled vs the reference golden", case.name), v));
     }
     Ok(out)
 }

@@ -39,18 +39,26 @@ enum Command {
     /// conservation audit, the reference's convergence). Deterministic: the same inputs
     /// give byte-identical files. The new report replaces DIR only once it is complete.
     Report(ReportArgs),
-    /// Compare trajectory A (the model) with trajectory B (the reference): Table-2-style
-    /// RMS tables of F_d, M_d and of the deviations from free flight, and the vector
-    /// NRMSE of e_ω, F_d and M_d. Exit status 0 when the largest of those three NRMSE is
-    /// within --tolerance, 1 when it exceeds it, 2 on an error (a file that is not a
-    /// trajectory, an unknown case…).
+    /// Judge trajectory A (the model under test) against trajectory B (the reference, e.g.
+    /// a reference golden): Table-2-style RMS tables of F_d, M_d and of the deviations
+    /// from free flight, then the verdict table — per measure its value, its bar and pass
+    /// or FAIL. Model U: the NRMSE of e_ω, F_d, M_d and max |Δα|. Model E: the NRMSE of
+    /// e_ω, every stop pulse's onset, impulse and peak, and the NRMSE of F_d and M_d
+    /// outside the pulses. The files are compared on the rows of the coarser one. Both
+    /// must belong to the case (span, model columns, release instants); a file with only
+    /// t, the satellite's state, F_d and M_d is judged on what it holds. Exit status: 0
+    /// pass, 1 a measure over its bar, 2 an error (a file that is not a trajectory of the
+    /// case, an unknown case, a bad bar…).
     Compare(CompareArgs),
-    /// Write the golden trajectories into fixtures/golden/: the analytic models at tight
-    /// accuracy (every case × coupled, paper, free flight) and the rapier reference at its
-    /// default settings, decimated.
+    /// Write the golden trajectories (default: fixtures/golden of the repository this
+    /// binary was built from): the analytic models at tight accuracy (every case ×
+    /// coupled, paper, free flight) and the rapier reference at its default settings,
+    /// thinned.
     Golden(GoldenArgs),
     /// Hold the analytic models, at their default settings, to their goldens (the
-    /// refactor check). Exit status 1 when any differs by more than --tolerance.
+    /// refactor check), and judge the coupled model against the reference goldens (the
+    /// verdict of `compare`). Exit status 0 all pass, 1 any differs or fails, 2 an error
+    /// (missing goldens…).
     Check(CheckArgs),
 }
 
@@ -60,22 +68,33 @@ struct CompareArgs {
     a: PathBuf,
     /// Trajectory CSV of the reference.
     b: PathBuf,
-    /// Largest vector NRMSE of e_ω, F_d and M_d that passes.
-    #[arg(long, value_name = "X", default_value_t = 1e-3)]
-    tolerance: f64,
-    /// Case the files belong to (default: inferred from B — model, horizon and release
-    /// times). Needed for the free-flight baseline and the release/tightening instants.
+    /// Set every NRMSE bar of the case's model to X (default: the model's bars — U 1e-6,
+    /// E e_ω 1e-4 and the loads outside the pulses 1e-3).
+    #[arg(long, value_name = "X")]
+    tolerance: Option<f64>,
+    /// Set one measure's bar, e.g. `--bar pulse-onset=2e-7` (repeatable). Measures:
+    /// e-omega, fd, md, hinge-angle (U); e-omega, pulse-count, pulse-onset (s),
+    /// pulse-impulse, pulse-peak, fd-outside-pulses, md-outside-pulses (E).
+    #[arg(long = "bar", value_name = "KEY=VALUE")]
+    bars: Vec<String>,
+    /// Case the files belong to (default: the one case of the fixture both files fit —
+    /// span, model columns and release instants; refused, with the candidates, when none
+    /// or several fit). Given, both files must fit it.
     #[arg(long, value_name = "NAME")]
     case: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "markdown")]
+    format: compare_cmd::Format,
     #[command(flatten)]
     fixture: FixtureArg,
 }
 
 #[derive(clap::Args)]
 struct GoldenArgs {
-    /// Directory of the golden files.
-    #[arg(long, value_name = "DIR", default_value = "fixtures/golden")]
-    dir: PathBuf,
+    /// Directory of the golden files (default: fixtures/golden of the repository this
+    /// binary was built from). A directory that holds anything but goldens is refused.
+    #[arg(long, value_name = "DIR")]
+    dir: Option<PathBuf>,
     /// Which goldens to write.
     #[arg(long, value_enum, default_value = "all")]
     kind: GoldenKind,
@@ -95,9 +114,10 @@ enum GoldenKind {
 
 #[derive(clap::Args)]
 struct CheckArgs {
-    /// Directory of the golden files.
-    #[arg(long, value_name = "DIR", default_value = "fixtures/golden")]
-    dir: PathBuf,
+    /// Directory of the golden files (default: fixtures/golden of the repository this
+    /// binary was built from).
+    #[arg(long, value_name = "DIR")]
+    dir: Option<PathBuf>,
     /// Largest relative difference that passes (per column group, relative to the
     /// group's largest magnitude in the golden).
     #[arg(long, value_name = "X", default_value_t = 1e-9)]
@@ -141,8 +161,8 @@ struct RunArgs {
     /// Which model to run.
     #[arg(long, value_enum)]
     model: ModelArg,
-    /// Output trajectory CSV (SPEC §6 format). Written atomically: on failure no file is
-    /// created and an existing one is left untouched.
+    /// Output trajectory CSV (the format of docs/format.md). Written atomically: on
+    /// failure no file is created and an existing one is left untouched.
     #[arg(long, value_name = "OUT")]
     csv: PathBuf,
     /// Relative tolerance of the adaptive Dormand–Prince integrator (analytic models;
@@ -152,8 +172,9 @@ struct RunArgs {
     /// Integrate with fixed-step RK4 at this step (s) instead of the adaptive method.
     #[arg(long, value_name = "S")]
     rk4_step_s: Option<f64>,
-    /// Reference only: the finest rapier step (s) of model U (default 1e-5) or model E
-    /// (default 1e-6); the Richardson pair and the other settings keep their defaults.
+    /// Reference only: the finer rapier step (s) of the Richardson pair, model U (default
+    /// 1e-5) or model E (default 1e-5); the pair's ratio and the other settings keep their
+    /// defaults.
     #[arg(long, value_name = "S")]
     ref_dt: Option<f64>,
     #[command(flatten)]
@@ -307,7 +328,7 @@ fn report(args: ReportArgs) -> Result<()> {
 fn golden(args: GoldenArgs) -> Result<()> {
     let s = load(&args.fixture)?;
     if matches!(args.kind, GoldenKind::Analytic | GoldenKind::All) {
-        golden_cmd::write_analytic(&s, &args.dir)?;
+        golden_cmd::write_analytic(&s, &golden_dir(&args.dir))?;
     }
     if matches!(args.kind, GoldenKind::Reference | GoldenKind::All) {
         let settings = spinsat_rapier::ReferenceSettings::default();
@@ -318,7 +339,7 @@ fn golden(args: GoldenArgs) -> Result<()> {
             })
             .with_context(|| format!("reference model, case `{}`", case.name))?;
             bar.finish_and_clear();
-            golden_cmd::write_reference(case, &traj, &args.dir)?;
+            golden_cmd::write_reference(&s, case, &traj, &golden_dir(&args.dir))?;
         }
     }
     Ok(())
@@ -326,57 +347,95 @@ fn golden(args: GoldenArgs) -> Result<()> {
 
 fn check(args: CheckArgs) -> Result<bool> {
     let s = load(&args.fixture)?;
+    let dir = golden_dir(&args.dir);
+    golden_cmd::require_dir(&dir)?;
     let mut ok = true;
-    for (what, d) in golden_cmd::check_analytic(&s, &args.dir)? {
+    for (what, d) in golden_cmd::check_analytic(&s, &dir)? {
         let pass = d.max_rel <= args.tolerance;
         ok &= pass;
         println!("{} {what}: {d}", if pass { "pass" } else { "FAIL" });
     }
+    for (what, v) in golden_cmd::check_reference(&s, &dir)? {
+        ok &= v.passed();
+        let worst: Vec<String> = v
+            .lines
+            .iter()
+            .filter(|l| l.bar.is_some())
+            .map(|l| {
+                format!(
+                    "{} {}",
+                    l.measure.key(),
+                    l.value.map_or("—".into(), |x| format!("{x:.2e}"))
+                )
+            })
+            .collect();
+        println!(
+            "{} {what}: {}",
+            if v.passed() { "pass" } else { "FAIL" },
+            worst.join(", ")
+        );
+    }
     Ok(ok)
 }
 
+/// Where the goldens live unless `--dir` says otherwise: the repository this binary was
+/// built from.
+fn golden_dir(dir: &Option<PathBuf>) -> PathBuf {
+    dir.clone()
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden"))
+}
+
+/// Exit status of every command: 0 done (or pass), 1 a verdict over its bar, 2 an error.
+const EXIT_OVER_BAR: u8 = 1;
+const EXIT_ERROR: u8 = 2;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Compare(args) => {
-            let verdict = load(&args.fixture).and_then(|s| {
-                compare_cmd::run(&s, &args.a, &args.b, args.case.as_deref(), args.tolerance)
-            });
-            return match verdict {
-                Ok(v) if v.worst <= args.tolerance => ExitCode::SUCCESS,
-                Ok(v) => {
-                    eprintln!(
-                        "the largest vector NRMSE, {} = {:.3e}, exceeds the tolerance {:e}",
-                        v.what, v.worst, args.tolerance
-                    );
-                    ExitCode::from(1)
-                }
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::from(2)
-                }
+    let result: Result<bool> = match cli.command {
+        Command::Compare(args) => load(&args.fixture).and_then(|s| {
+            let req = compare_cmd::Request {
+                a: &args.a,
+                b: &args.b,
+                case: args.case.as_deref(),
+                tolerance: args.tolerance,
+                bars: &args.bars,
+                format: args.format,
             };
-        }
-        Command::Golden(args) => golden(args),
-        Command::Check(args) => match check(args) {
-            Ok(true) => Ok(()),
-            Ok(false) => {
-                eprintln!("some models differ from their goldens");
-                return ExitCode::from(1);
+            let v = compare_cmd::run(&s, &req)?;
+            if !v.passed() {
+                let failed: Vec<String> = v
+                    .failures()
+                    .map(|l| {
+                        format!(
+                            "{} = {:.3e} (bar {:e})",
+                            l.measure.key(),
+                            l.value.unwrap_or(f64::NAN),
+                            l.bar.unwrap_or(f64::NAN)
+                        )
+                    })
+                    .collect();
+                eprintln!("FAIL: {}", failed.join(", "));
             }
-            Err(e) => Err(e),
-        },
-        Command::Scenario(ScenarioCommand::Show(f)) => {
-            load(&f).map(|s| print!("{}", show::render(&s)))
-        }
-        Command::Run(args) => run(args),
-        Command::Report(args) => report(args),
+            Ok(v.passed())
+        }),
+        Command::Golden(args) => golden(args).map(|()| true),
+        Command::Check(args) => check(args).inspect(|ok| {
+            if !ok {
+                eprintln!("some models differ from their goldens or fail their verdict");
+            }
+        }),
+        Command::Scenario(ScenarioCommand::Show(f)) => load(&f)
+            .map(|s| print!("{}", show::render(&s)))
+            .map(|()| true),
+        Command::Run(args) => run(args).map(|()| true),
+        Command::Report(args) => report(args).map(|()| true),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(EXIT_OVER_BAR),
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            ExitCode::from(EXIT_ERROR)
         }
     }
 }

@@ -157,6 +157,26 @@ pub fn convergence_markdown(tables: &[ConvergenceTable]) -> String {
     md
 }
 
+/// The analytic models' integration settings in words.
+fn analytic_settings_text(settings: &Settings) -> String {
+    let method = match settings.method {
+        spinsat_newton_euler::Method::Dopri5 {
+            rtol,
+            atol,
+            max_step_s,
+        } => format!(
+            "adaptive Dormand–Prince 5(4), rtol {}, atol {}, max step {} s",
+            sig(rtol),
+            sig(atol),
+            sig(max_step_s)
+        ),
+        spinsat_newton_euler::Method::Rk4 { step_s } => {
+            format!("classical RK4, step {} s", sig(step_s))
+        }
+    };
+    format!("{method}; releases as hard stops, stop tightening/slackening located as events")
+}
+
 /// Version of `krate` as locked in Cargo.lock (compiled in).
 fn locked_version(krate: &str) -> String {
     let lock = include_str!("../Cargo.lock");
@@ -191,7 +211,7 @@ pub fn report_files(
         settings: vec![
             (
                 "analytic models".into(),
-                "adaptive Dormand–Prince 5(4), rtol 1e-12, atol 1e-13, max step 5 ms; releases as hard stops, stop tightening/slackening located as events".into(),
+                analytic_settings_text(&Settings::default()),
             ),
             (
                 "reference, model U".into(),

@@ -34,32 +34,35 @@ fn golden_analytic_models_reproduce_their_goldens() {
     }
 }
 
-/// The coupled models against the reference goldens (rapier, default settings, thinned):
-/// the cross-check without rapier in the loop. Compared at the golden's own instants, so
-/// no interpolation of the thinned file enters: the e_ω vector NRMSE must hold the live
-/// reference bars (1e-5 for U, 1e-3 for E).
+/// The coupled models against the reference goldens (rapier, default settings, thinned,
+/// every row of every stop pulse kept): the cross-check without rapier in the loop, by the
+/// verdict of `spinsat compare` at its default bars — e_ω, F_d, M_d and the hinge angles
+/// for model U; e_ω, every pulse's onset, impulse and peak and the loads outside the pulses
+/// for model E — on the golden's own rows.
 #[test]
-fn golden_coupled_models_match_the_reference_goldens() {
+fn golden_coupled_models_pass_their_verdict_against_the_reference_goldens() {
     use spinsat_compare::golden::reference_path;
-    use spinsat_compare::{deviations_on, vector_nrmse};
+    use spinsat_compare::{Bars, Status, Subject, judge};
     let s = Scenario::paper();
     for case in &s.cases {
         let golden = Trajectory::read_csv(reference_path(golden_dir(), case)).unwrap();
-        let grid = golden.times_s();
         let ff = simulate(&s, case, Model::FreeFlight, &Settings::default()).unwrap();
         let coupled = simulate(&s, case, Model::Coupled, &Settings::default()).unwrap();
-        let dm = deviations_on(&coupled, &ff, &grid).unwrap();
-        let dr = deviations_on(&golden, &ff, &grid).unwrap();
-        let e_w = vector_nrmse(&dm.e_w_rad_s, &dr.e_w_rad_s).unwrap();
-        let bar = match case.model {
-            spinsat_scenario::ModelKind::Unfold => 1e-5,
-            spinsat_scenario::ModelKind::Expand => 1e-3,
-        };
-        println!(
-            "{}: e_ω NRMSE against the reference golden {e_w:.2e} ({} rows)",
-            case.name,
-            grid.len()
+        let v = judge(
+            &s,
+            case,
+            &Subject::new("coupled", &coupled),
+            &Subject::new("reference golden", &golden),
+            &ff,
+            &Bars::default_for(case.model),
+        )
+        .unwrap();
+        println!("{}", v.render_markdown());
+        assert!(v.passed(), "{}", v.render_markdown());
+        assert!(
+            v.lines.iter().all(|l| l.status != Status::NotComputed),
+            "{}: a measure was not computed",
+            case.name
         );
-        assert!(e_w <= bar, "{}: e_ω NRMSE {e_w:e} > {bar:e}", case.name);
     }
 }

@@ -1,21 +1,17 @@
-//! The coupled analytic models against the independent rapier reference (Richardson
-//! extrapolation of two first-order runs, default settings), on all four cases, and the
-//! committed validation report against a fresh one. The runs are made once per test
-//! binary and shared.
-//!
-//! Bars: model U — vector NRMSE of e_ω (the rate deviation from free flight, not the
-//! 10 rad/s spin, which would hide errors), F_d and M_d ≤ 1e-5 (the bar is 1e-3;
-//! the reference's own error is ~1e-7 here); model E — e_ω ≤ 1e-3, the impulse of every
-//! tightening within 1 %, its peak within 5 % (the stop force is compared by impulse and
-//! peak: a pulse shifted by a few µs makes pointwise NRMSE meaningless).
+//! The analytic models against the independent rapier reference (Richardson extrapolation
+//! of two first-order runs, default settings), on all four cases, judged by the verdict of
+//! `spinsat compare` at its default bars (`spinsat_compare::Bars::default_for`): the
+//! coupled model must pass every measure, the published ("paper") formulation must fail —
+//! each with the measures named. The runs are made once per test binary and shared, and the
+//! committed validation report is held against a fresh one.
 
 use std::path::Path;
 use std::sync::OnceLock;
 
 use spinsat::pipeline::{self, CaseResult};
-use spinsat_compare::{self as compare, Loads};
+use spinsat_compare::{Bars, Measure, Status, Subject, VerdictTable, judge};
 use spinsat_rapier::ConvergenceTable;
-use spinsat_scenario::{ModelKind, Scenario};
+use spinsat_scenario::{ModelKind, Scenario, Trajectory};
 
 struct Runs {
     scenario: Scenario,
@@ -37,113 +33,63 @@ fn runs() -> &'static Runs {
     })
 }
 
-fn vector_nrmse(t: &compare::Table, q: &str) -> f64 {
-    t.group(q)
-        .and_then(|g| g.vector_nrmse)
-        .expect("a non-zero reference")
+fn verdict(c: &CaseResult, model: &Trajectory, name: &str) -> VerdictTable {
+    let s = &runs().scenario;
+    judge(
+        s,
+        &c.case,
+        &Subject::new(name, model),
+        &Subject::new("reference", &c.reference),
+        &c.free_flight,
+        &Bars::default_for(c.case.model),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", c.case.name))
+}
+
+fn judged(v: &VerdictTable) -> Vec<Measure> {
+    v.lines
+        .iter()
+        .filter(|l| matches!(l.status, Status::Pass | Status::Fail))
+        .map(|l| l.measure)
+        .collect()
 }
 
 #[test]
-fn reference_coupled_unfold_matches_rapier() {
-    let r = runs();
-    for c in r
-        .results
-        .iter()
-        .filter(|c| c.case.model == ModelKind::Unfold)
-    {
-        let s = &r.scenario;
-        let e_w = compare::e_omega_nrmse(&c.coupled, &c.reference, &c.free_flight).unwrap();
-        let lc = Loads::from_case(s, &c.case, &c.coupled).unwrap();
-        let lr = Loads::from_case(s, &c.case, &c.reference).unwrap();
-        let t = compare::disturbance_table_loads(&lc, &lr).unwrap();
-        let (f, m) = (vector_nrmse(&t, "F_d"), vector_nrmse(&t, "M_d"));
-        // Hinge angles and spin over the first second, pointwise.
-        let (mut da, mut dw): (f64, f64) = (0.0, 0.0);
-        for (a, b) in c
-            .coupled
-            .samples
+fn reference_coupled_models_pass_their_verdict() {
+    for c in &runs().results {
+        let v = verdict(c, &c.coupled, "coupled");
+        println!("{}", v.render_markdown());
+        assert!(v.passed(), "{}", v.render_markdown());
+        // Every measure of the model kind was judged, none left out.
+        let expected: Vec<Measure> = Bars::default_for(c.case.model)
             .iter()
-            .zip(&c.reference.samples)
-            .filter(|(a, _)| a.t_s <= 1.0)
-        {
-            assert!((a.t_s - b.t_s).abs() < 1e-12, "the two grids differ");
-            dw = dw.max((a.bodies[0].w_rad_s - b.bodies[0].w_rad_s).norm());
-            for (ha, hb) in a.hinges.iter().zip(&b.hinges) {
-                da = da.max((ha.alpha_rad - hb.alpha_rad).abs());
-            }
+            .map(|(m, _)| m)
+            .collect();
+        for m in expected {
+            assert!(judged(&v).contains(&m), "{}: {m:?} not judged", c.case.name);
         }
-        println!(
-            "{}: NRMSE e_ω {e_w:.2e}, F_d {f:.2e}, M_d {m:.2e}; max |Δω0| {dw:.2e} rad/s, max |Δα| {da:.2e} rad (t ≤ 1 s)",
-            c.case.name
-        );
-        assert!(
-            e_w <= 1e-5 && f <= 1e-5 && m <= 1e-5,
-            "{}: {e_w:e} {f:e} {m:e}",
-            c.case.name
-        );
-        assert!(dw <= 1e-6 && da <= 1e-6, "{}: {dw:e} {da:e}", c.case.name);
+        if c.case.model == ModelKind::Expand {
+            let pulses = v.line(Measure::PulseCount).map(|l| l.detail.clone());
+            assert!(
+                pulses.as_deref().is_some_and(|d| d.contains("9 pulses")),
+                "{}: {pulses:?}",
+                c.case.name
+            );
+        }
     }
 }
 
 #[test]
-fn reference_coupled_expand_matches_rapier() {
-    let r = runs();
-    for c in r
-        .results
-        .iter()
-        .filter(|c| c.case.model == ModelKind::Expand)
-    {
-        let s = &r.scenario;
-        let e_w = compare::e_omega_nrmse(&c.coupled, &c.reference, &c.free_flight).unwrap();
-        let pc = compare::stop_pulses(s, &c.case, &c.coupled).unwrap();
-        let pr = compare::stop_pulses(s, &c.case, &c.reference).unwrap();
-        assert_eq!(
-            pc.len(),
-            pr.len(),
-            "{}: {} tightenings vs {} in the reference",
-            c.case.name,
-            pc.len(),
-            pr.len()
-        );
-        let (mut di, mut dp): (f64, f64) = (0.0, 0.0);
-        for (a, b) in pc.iter().zip(&pr) {
-            assert_eq!(a.ips, b.ips);
-            dp = dp.max((a.peak_n - b.peak_n).abs() / b.peak_n);
-            // A tie that never slackens has no pulse end: its impulse runs to the end of the
-            // case in both, so it is compared over the same span too.
-            di = di.max((a.impulse_n_s - b.impulse_n_s).abs() / b.impulse_n_s);
-        }
-        let lc = Loads::from_case(s, &c.case, &c.coupled).unwrap();
-        let lr = Loads::from_case(s, &c.case, &c.reference).unwrap();
-        let t = compare::disturbance_table_loads(&lc, &lr).unwrap();
-        println!(
-            "{}: NRMSE e_ω {e_w:.2e}; {} tightenings, impulses within {:.3} %, peaks within {:.3} %; F_d NRMSE {:.2e}, M_d NRMSE {:.2e} (pulse timing)",
-            c.case.name,
-            pc.len(),
-            di * 100.0,
-            dp * 100.0,
-            vector_nrmse(&t, "F_d"),
-            vector_nrmse(&t, "M_d")
-        );
-        assert!(
-            pc.len() >= 6,
-            "{}: only {} tightenings",
-            c.case.name,
-            pc.len()
-        );
-        assert!(e_w <= 1e-3, "{}: e_ω NRMSE {e_w:e}", c.case.name);
-        assert!(
-            di <= 0.01,
-            "{}: impulse off by {:.3} %",
-            c.case.name,
-            di * 100.0
-        );
-        assert!(
-            dp <= 0.05,
-            "{}: peak off by {:.3} %",
-            c.case.name,
-            dp * 100.0
-        );
+fn reference_paper_form_fails_its_verdict_naming_the_measures() {
+    for c in &runs().results {
+        let v = verdict(c, &c.paper, "paper form");
+        let failed: Vec<Measure> = v.failures().map(|l| l.measure).collect();
+        println!("{}: paper form fails {failed:?}", c.case.name);
+        assert!(!v.passed(), "{}", v.render_markdown());
+        // Off by orders of magnitude, not by a hair: e_ω is an O(1) error.
+        let ew = v.value(Measure::EOmega).unwrap();
+        assert!(ew > 0.1, "{}: e_ω NRMSE {ew}", c.case.name);
+        assert!(failed.contains(&Measure::EOmega), "{}", c.case.name);
     }
 }
 

@@ -1,4 +1,4 @@
-//! Deviations of the satellite from the free-flight baseline (SPEC §6, paper §4.1).
+//! Deviations of the satellite from the free-flight baseline (docs/physics.md §5, paper §4.1).
 
 use std::f64::consts::TAU;
 

@@ -150,4 +150,32 @@ pub enum CompareError {
         /// What is wrong with it.
         message: String,
     },
+    /// A trajectory does not belong to the case it is judged in.
+    #[error("{what} does not belong to case `{case}`: {reason}")]
+    NotOfCase {
+        /// Role or file of the trajectory.
+        what: String,
+        /// The case.
+        case: String,
+        /// Which check failed, and how.
+        reason: String,
+    },
+    /// No case, or more than one, of the fixture fits the trajectories.
+    #[error(
+        "cannot tell which case of {source_name} the trajectories belong to: {detail}; name it with --case"
+    )]
+    CaseUnknown {
+        /// The fixture.
+        source_name: String,
+        /// The candidates and why each was ruled out, or which ones remain.
+        detail: String,
+    },
+    /// The input holds too little to judge a measure it should be judged on.
+    #[error("cannot judge {measure}: {reason}")]
+    CannotJudge {
+        /// The measure.
+        measure: String,
+        /// What is missing.
+        reason: String,
+    },
 }

@@ -15,6 +15,10 @@ use crate::series::Series;
 /// more precise than this; the finest output step (1e-5 s) is far coarser.
 pub const EVENT_SNAP_S: f64 = 1e-9;
 
+/// A pulse of a tie that stays taut is measured over this many stop time constants
+/// √(m_k/k_stop) after its onset (see [`Pulse::t_stop_s`]).
+pub const PULSE_DECAY_TIMES: f64 = 10.0;
+
 fn check_bodies(scenario: &Scenario, traj: &Trajectory, what: &str) -> Result<(), CompareError> {
     validate(traj, what)?;
     let found = traj.samples[0].bodies.len();
@@ -59,6 +63,11 @@ pub struct Pulse {
     /// Slackening (the tension falls to 0, or δ returns to 0), interpolated the same way;
     /// `None` when the tie is still taut at the end of the trajectory.
     pub t_end_s: Option<f64>,
+    /// End of the pulse as measured: the slackening, or for a tie that stays taut
+    /// [`PULSE_DECAY_TIMES`] stop time constants √(m_k/k_stop) after the onset (the tension
+    /// transient has then decayed to e⁻¹⁰·11 ≈ 5e-4 of its jump; the steady tension after
+    /// it is not the pulse), or the end of the trajectory if that comes first, s.
+    pub t_stop_s: f64,
     /// Whether the onset is a δ crossing, where the tension jumps to c_stop·δ̇.
     pub jump: bool,
     /// δ̇ at the onset, m/s.
@@ -67,7 +76,7 @@ pub struct Pulse {
     pub peak_n: f64,
     /// Time of the peak, s.
     pub t_peak_s: f64,
-    /// ∫T dt over the pulse, N·s.
+    /// ∫T dt from the onset to `t_stop_s`, N·s.
     pub impulse_n_s: f64,
     /// Largest ‖F_d‖ the trajectory reports during the pulse (all connections together), N.
     pub reported_fd_peak_n: f64,
@@ -235,9 +244,10 @@ pub fn tie_histories(
         }
         let tension = Series::with_jumps(tt, vv, jj)?;
         let t_last = t[n - 1];
+        let decay_s = PULSE_DECAY_TIMES * (scenario.ips.mass_kg / ks).sqrt();
         let mut pulses = Vec::with_capacity(runs.len());
         for (index, run) in runs.iter().enumerate() {
-            let t_stop = run.t_off.unwrap_or(t_last);
+            let t_stop = run.t_off.unwrap_or((run.t_on + decay_s).min(t_last));
             let (peak, impulse) = if run.t_on < t_stop {
                 let w = tension.window(run.t_on, t_stop)?;
                 (w.peak_abs(), w.integral())
@@ -261,6 +271,7 @@ pub fn tie_histories(
                 index: index + 1,
                 t_onset_s: run.t_on,
                 t_end_s: run.t_off,
+                t_stop_s: t_stop,
                 jump: run.jump,
                 onset_rate_m_s: run.rate,
                 peak_n: peak.value,
@@ -352,7 +363,7 @@ pub fn hinge_angles(
     }
 }
 
-/// Deployment duration by SPEC §6's definition.
+/// Deployment duration by the definition of docs/physics.md §6.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DeploymentDuration {
     /// `unfold` or `expand`.

@@ -15,7 +15,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use spinsat_scenario::{Case, ModelKind, Sample, Trajectory};
+use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::error::CompareError;
 
@@ -23,7 +23,7 @@ use crate::error::CompareError;
 pub const TIME_MATCH_S: f64 = 1e-9;
 
 /// How a trajectory is thinned into a golden.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Decimation {
     /// The run's base output step, s.
     pub output_step_s: f64,
@@ -33,15 +33,36 @@ pub struct Decimation {
     pub event_step_s: Option<f64>,
     /// Length of the burst of extra rows after an event, s.
     pub event_window_s: f64,
+    /// Time windows in which every row is kept, and the first row after each, s: a stop
+    /// pulse keeps every row the run wrote for it, so that its onset, impulse and peak are
+    /// those of the full run.
+    pub dense_s: Vec<(f64, f64)>,
     /// Keep every this-many extra rows of a burst (the event instant is always kept).
     pub event_stride: usize,
+    /// Instants whose rows are always kept (the releases), s.
+    pub keep_s: Vec<f64>,
 }
 
-/// How runs of `case` are thinned for a golden: U every 20 ms; E every 10 ms plus every
-/// 25th extra row (0.25 ms) of each burst after a release, a tightening or a slackening,
-/// and the event instant itself.
-pub fn decimation(case: &Case) -> Decimation {
-    Decimation {
+/// How `traj`, a run of `case`, is thinned for a golden: model U every 20 ms; model E
+/// every 10 ms plus every 25th extra row (0.25 ms) of each burst after an event; the rows
+/// at every release; and, with `dense_pulses` (the reference goldens, against which
+/// pulses are judged), every row of every stop pulse of model E, from its onset to its
+/// end ([`crate::events::Pulse::t_stop_s`]) and the first row after it: at the default
+/// fixture's 10 µs event step, ≥ 30 rows per pulse.
+pub fn decimation(
+    scenario: &Scenario,
+    case: &Case,
+    traj: &Trajectory,
+    dense_pulses: bool,
+) -> Result<Decimation, CompareError> {
+    let dense_s = match case.model {
+        ModelKind::Expand if dense_pulses => crate::events::stop_pulses(scenario, case, traj)?
+            .iter()
+            .map(|p| (p.t_onset_s, p.t_stop_s))
+            .collect(),
+        _ => Vec::new(),
+    };
+    Ok(Decimation {
         output_step_s: case.output_step_s,
         base_stride: match case.model {
             ModelKind::Unfold => 20,
@@ -49,8 +70,10 @@ pub fn decimation(case: &Case) -> Decimation {
         },
         event_step_s: case.event_step_s,
         event_window_s: case.event_window_s,
+        dense_s,
         event_stride: 25,
-    }
+        keep_s: case.release_times_s(scenario.ips.count),
+    })
 }
 
 /// Golden of an analytic `model` (its command-line name) for `case`, under `dir`.
@@ -78,6 +101,10 @@ pub fn decimate(traj: &Trajectory, d: &Decimation) -> Trajectory {
     let mut bursts: Vec<f64> = Vec::new();
     for (i, s) in traj.samples.iter().enumerate() {
         let t = s.t_s;
+        let kept_instant = d.keep_s.iter().any(|&k| (t - k).abs() <= TIME_MATCH_S)
+            || d.dense_s
+                .iter()
+                .any(|&(a, b)| t >= a - TIME_MATCH_S && t <= b + TIME_MATCH_S);
         let k = match on_grid(t, d.output_step_s) {
             Some(j) => j % d.base_stride.max(1) == 0,
             None => {
@@ -85,10 +112,10 @@ pub fn decimate(traj: &Trajectory, d: &Decimation) -> Trajectory {
                 bursts.retain(|&t0| t - t0 <= d.event_window_s + TIME_MATCH_S);
                 let in_burst = bursts
                     .iter()
-                    .filter_map(|&t0| on_grid(t - t0, step))
-                    .find(|&j| j > 0);
+                    .filter_map(|&t0| on_grid(t - t0, step).map(|j| (t0, j)))
+                    .find(|&(_, j)| j > 0);
                 match in_burst {
-                    Some(j) => j % d.event_stride.max(1) == 0,
+                    Some((_, j)) => j % d.event_stride.max(1) == 0,
                     None => {
                         bursts.push(t);
                         true
@@ -96,7 +123,13 @@ pub fn decimate(traj: &Trajectory, d: &Decimation) -> Trajectory {
                 }
             }
         };
-        if k || i == 0 || i + 1 == n {
+        let first_after_dense = i > 0 && {
+            let prev = traj.samples[i - 1].t_s;
+            d.dense_s
+                .iter()
+                .any(|&(_, b)| prev <= b + TIME_MATCH_S && t > b + TIME_MATCH_S)
+        };
+        if k || kept_instant || first_after_dense || i == 0 || i + 1 == n {
             keep.push(s.clone());
         }
     }

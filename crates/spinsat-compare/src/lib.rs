@@ -1,13 +1,13 @@
 //! # spinsat-compare
 //!
 //! The comparison layer of spinsat: it judges trajectories written by *any* program in
-//! the trajectory CSV format (SPEC §6) — it depends on `spinsat-scenario` only, never on
+//! the trajectory CSV format (docs/format.md) — it depends on `spinsat-scenario` only, never on
 //! a model crate. Everything here is recomputed from the body states and the fixture;
 //! a number the model reports is used only where the metric is about that number (F_d,
 //! M_d, and the `e_spring` consistency figure).
 //!
 //! ## Conventions
-//! Frames and symbols as in SPEC §2 and `docs/physics.md`: N inertial, B0 satellite, Bk
+//! Frames and symbols as in docs/physics.md §1: N inertial, B0 satellite, Bk
 //! IPS k; quaternions Hamilton, scalar first, body → N; ω in the body's own frame; F_d
 //! and M_d in B0. Units are in the identifiers (`_s`, `_m`, `_n`, `_n_m`, `_deg`, …).
 //! No function panics on bad input: every one returns [`CompareError`], which names the
@@ -23,10 +23,10 @@
 //! * Integrals over time use the trapezoid rule on the actual, non-uniform grid:
 //!   ∫x dt ≈ Σ ½(x_{j−1} + x_j)Δt_j. A [`Series`] may mark *jumps*: on an interval ending
 //!   in a jump the earlier value is held (the row at an event holds the value just after
-//!   it, SPEC §6). [`Loads::from_case`] marks the releases and the stop tightenings, so a
+//!   it, docs/format.md). [`Loads::from_case`] marks the releases and the stop tightenings, so a
 //!   1.4e5 N tension jump is not smeared over the ≤ 1 ms base step before its event row.
 //!
-//! ## Deviations from free flight ([`deviation`], SPEC §6)
+//! ## Deviations from free flight ([`deviation`], docs/physics.md §5)
 //! e_r = r0 − r0_ff, e_v = v0 − v0_ff (N); e_a = Euler(q0) − Euler(q0_ff), intrinsic
 //! z-y′-x″, R = Rz(yaw)Ry(pitch)Rx(roll), each difference wrapped to (−180°, 180°] and
 //! stored as **(yaw, pitch, roll)**; e_ω = ω0 − ω0_ff (B0), also in rev/s (÷ 2π).
@@ -93,11 +93,13 @@ pub mod deviation;
 mod error;
 pub mod events;
 pub mod golden;
+pub mod identity;
 pub mod kinematics;
 pub mod metrics;
 pub mod render;
 pub mod resample;
 pub mod series;
+pub mod verdict;
 
 pub use audit::{
     Audit, AuditMetric, AuditSeries, AuditSummary, DECADE_FLOOR, EnergyRise, Figure, Scale,
@@ -110,14 +112,16 @@ pub use convergence::{
 pub use deviation::{Deviations, deviations, deviations_on};
 pub use error::CompareError;
 pub use events::{
-    AngleSource, DeploymentDuration, EVENT_SNAP_S, Pulse, TieHistory, deployment_duration,
-    expand_duration, hinge_angles, load_breaks_s, stop_pulses, tie_histories, unfold_duration,
+    AngleSource, DeploymentDuration, EVENT_SNAP_S, PULSE_DECAY_TIMES, Pulse, TieHistory,
+    deployment_duration, expand_duration, hinge_angles, load_breaks_s, stop_pulses, tie_histories,
+    unfold_duration,
 };
+pub use identity::{Identity, Subject, check_identity, infer_case};
 pub use metrics::{
     ComponentRow, Impulse, Impulses, LoadConsistency, LoadPeaks, Loads, Table, VectorComparison,
-    VectorPeaks, compare_vectors, deviation_table, disturbance_table, disturbance_table_loads,
-    e_omega_nrmse, impulses, load_consistency, load_peaks, nrmse, peaks, table2_percent,
-    vector_nrmse,
+    VectorPeaks, compare_vectors, deviation_table, deviation_table_of, disturbance_table,
+    disturbance_table_loads, disturbance_table_of, e_omega_nrmse, impulses, load_consistency,
+    load_peaks, nrmse, peaks, table2_percent, vector_nrmse,
 };
 pub use render::{
     fmt_sig, fmt_trim, render_audit, render_duration, render_impulses, render_load_peaks,
@@ -125,3 +129,4 @@ pub use render::{
 };
 pub use resample::{ResampledPair, common_grid, resample, resample_pair, sample_at, validate};
 pub use series::{Peak, Series, Value, difference, on_common_grid, union_grid};
+pub use verdict::{Bars, Comparison, Line, Measure, Status, VerdictTable, judge};

@@ -1,11 +1,11 @@
 //! Metrics: RMS, the paper's Table-2 percentage, NRMSE, peaks, impulses, the disturbance
-//! and deviation tables, and the integral form of SPEC §6's load consistency.
+//! and deviation tables, and the integral form of the load consistency of docs/physics.md §3.
 
 use nalgebra::Vector3;
 use serde::Serialize;
 use spinsat_scenario::{Case, Scenario, Trajectory};
 
-use crate::deviation::deviations_unchecked;
+use crate::deviation::{Deviations, deviations_unchecked};
 use crate::error::CompareError;
 use crate::events::{EVENT_SNAP_S, load_breaks_s};
 use crate::kinematics::unit;
@@ -278,20 +278,19 @@ pub fn disturbance_table(
 
 /// Table-2-style comparison of the disturbance loads (jump-aware, see [`Loads`]).
 pub fn disturbance_table_loads(model: &Loads, reference: &Loads) -> Result<Table, CompareError> {
-    let f = compare_vectors(
-        &model.fd_b0_n,
-        &reference.fd_b0_n,
-        "F_d",
-        ["Fx", "Fy", "Fz"],
-        "N",
-    )?;
-    let m = compare_vectors(
-        &model.md_b0_n_m,
-        &reference.md_b0_n_m,
-        "M_d",
-        ["Mx", "My", "Mz"],
-        "N·m",
-    )?;
+    disturbance_table_of(
+        [&model.fd_b0_n, &model.md_b0_n_m],
+        [&reference.fd_b0_n, &reference.md_b0_n_m],
+    )
+}
+
+/// Table-2-style comparison of (F_d, M_d) series of a model and a reference.
+pub fn disturbance_table_of(
+    model: [&Series<Vector3<f64>>; 2],
+    reference: [&Series<Vector3<f64>>; 2],
+) -> Result<Table, CompareError> {
+    let f = compare_vectors(model[0], reference[0], "F_d", ["Fx", "Fy", "Fz"], "N")?;
+    let m = compare_vectors(model[1], reference[1], "M_d", ["Mx", "My", "Mz"], "N·m")?;
     Ok(Table {
         t_start_s: f.t_start_s,
         t_end_s: f.t_end_s,
@@ -326,6 +325,12 @@ pub fn deviation_table(
     let grid = three_way_grid(model, reference, free_flight)?;
     let dm = deviations_unchecked(model, free_flight, &grid, "model")?;
     let dr = deviations_unchecked(reference, free_flight, &grid, "reference")?;
+    deviation_table_of(&dm, &dr)
+}
+
+/// Table-2-style comparison of two sets of deviations (see [`deviation_table`]), on the
+/// union of their grids.
+pub fn deviation_table_of(dm: &Deviations, dr: &Deviations) -> Result<Table, CompareError> {
     let er = compare_vectors(&dm.e_r_m, &dr.e_r_m, "e_r", ["e_rx", "e_ry", "e_rz"], "m")?;
     let ev = compare_vectors(
         &dm.e_v_m_s,
@@ -462,7 +467,7 @@ pub fn impulses(loads: &Loads) -> Impulses {
     }
 }
 
-/// The integral form of SPEC §6's identities F_d = R0ᵀ m0 a0 and
+/// The integral form of the identities F_d = R0ᵀ m0 a0 and
 /// M_d = J0 ω̇0 + ω0 × J0 ω0: ∫R0 F_d dt against m0 Δv0 and ∫R0 M_d dt against
 /// Δ(R0 J0 ω0), each mismatch relative to ∫‖·‖ dt of the load.
 #[derive(Clone, Copy, Debug, PartialEq)]

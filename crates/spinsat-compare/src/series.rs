@@ -4,7 +4,7 @@
 //! # Interpolation and jumps
 //! Between two samples a series is linear, unless the later sample is marked
 //! `jump_before`: the signal then holds the earlier value up to (not including) the later
-//! sample's time and jumps there. This is the trajectory convention of SPEC §6 — "at an
+//! sample's time and jumps there. This is the trajectory convention of docs/format.md — "at an
 //! event instant the row holds the value just after the event" — applied to signals that
 //! really are discontinuous there (the loads F_d, M_d at a release or a stop tightening).
 //! Without it a jump of 1.4e5 N at a tightening would be smeared by linear interpolation

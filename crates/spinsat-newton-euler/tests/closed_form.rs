@@ -111,7 +111,7 @@ fn closed_form_final_spin_from_angular_momentum() {
         ((spin - expect) / expect).abs() < 1e-8,
         "settled spin {spin} rad/s, H_x/J_x,deployed = {expect} rad/s"
     );
-    // ≈ 9.4279 rad/s: the spin drops by 5.7 % (SPEC §7: "several percent").
+    // ≈ 9.4279 rad/s: the spin drops by 5.7 % (docs/physics.md §9: "several percent").
     assert!((expect - 9.4279).abs() < 1e-4);
     for h in &last.hinges {
         assert!(

@@ -2,10 +2,9 @@
 
 use nalgebra::Vector3;
 use spinsat_compare::{
-    Audit, CompareError, DeploymentDuration, Deviations, Impulses, LoadConsistency, LoadPeaks,
-    Loads, Pulse, Series, Table, TieHistory, audit, deployment_duration, deviation_table,
-    deviations, disturbance_table_loads, e_omega_nrmse, impulses, load_consistency, load_peaks,
-    tie_histories,
+    Audit, Bars, CompareError, Comparison, DeploymentDuration, Deviations, Impulses, LoadPeaks,
+    Loads, Measure, Pulse, Series, Subject, Table, TieHistory, VerdictTable, audit,
+    deployment_duration, deviations, impulses, load_peaks, tie_histories,
 };
 use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
 
@@ -51,7 +50,6 @@ pub(crate) struct Run<'a> {
     pub(crate) loads: Loads,
     pub(crate) imp: Impulses,
     pub(crate) peaks: LoadPeaks,
-    pub(crate) consistency: LoadConsistency,
     pub(crate) duration: DeploymentDuration,
     pub(crate) pulses: Vec<Pulse>,
     pub(crate) ties: Vec<TieHistory>,
@@ -68,6 +66,8 @@ pub(crate) struct CaseData<'a> {
     pub(crate) load_c: Table,
     pub(crate) load_p: Table,
     pub(crate) ew_nrmse: (Option<f64>, Option<f64>),
+    /// The verdicts of the coupled model and of the paper form against the reference.
+    pub(crate) verdicts: (VerdictTable, VerdictTable),
 }
 
 impl CaseData<'_> {
@@ -141,8 +141,6 @@ pub(crate) fn analyse<'a>(
         Loads::from_case(scenario, case, traj).map_err(ctx(case, format!("loads of the {who}")))?;
     let imp = impulses(&loads);
     let peaks = load_peaks(&loads);
-    let consistency = load_consistency(scenario, traj, &loads)
-        .map_err(ctx(case, format!("load consistency of the {who}")))?;
     let duration = deployment_duration(scenario, case, traj)
         .map_err(ctx(case, format!("deployment duration of the {who}")))?;
     let (ties, pulses) = if case.model == ModelKind::Expand {
@@ -196,20 +194,11 @@ pub(crate) fn analyse<'a>(
         loads,
         imp,
         peaks,
-        consistency,
         duration,
         pulses,
         ties,
         measures,
     })
-}
-
-pub(crate) fn zero_ref_to_none(r: Result<f64, CompareError>) -> Result<Option<f64>, CompareError> {
-    match r {
-        Ok(x) => Ok(Some(x)),
-        Err(CompareError::ZeroReference { .. }) => Ok(None),
-        Err(e) => Err(e),
-    }
 }
 
 pub(crate) fn analyse_case<'a>(
@@ -232,18 +221,38 @@ pub(crate) fn analyse_case<'a>(
             .map_err(ctx(case, format!("audit of the {}", role.name())))?;
         audits.push((role, a));
     }
-    let dev_c = deviation_table(runs.coupled, runs.reference, ff)
-        .map_err(ctx(case, "deviation table of the coupled model".into()))?;
-    let dev_p = deviation_table(runs.paper, runs.reference, ff)
-        .map_err(ctx(case, "deviation table of the paper form".into()))?;
-    let load_c = disturbance_table_loads(&coupled.loads, &reference.loads)
-        .map_err(ctx(case, "disturbance table of the coupled model".into()))?;
-    let load_p = disturbance_table_loads(&paper.loads, &reference.loads)
-        .map_err(ctx(case, "disturbance table of the paper form".into()))?;
-    let ew_c = zero_ref_to_none(e_omega_nrmse(runs.coupled, runs.reference, ff))
-        .map_err(ctx(case, "e_ω NRMSE of the coupled model".into()))?;
-    let ew_p = zero_ref_to_none(e_omega_nrmse(runs.paper, runs.reference, ff))
-        .map_err(ctx(case, "e_ω NRMSE of the paper form".into()))?;
+    // The comparisons with the reference: the same code path, rows and bars as `spinsat
+    // compare`.
+    let bars = Bars::default_for(case.model);
+    let reference_subject = Subject::new("reference", runs.reference);
+    let compare = |role: Role, traj: &Trajectory| {
+        let who = role.name();
+        let c = Comparison::new(
+            scenario,
+            case,
+            &Subject::new(who, traj),
+            &reference_subject,
+            ff,
+        )
+        .map_err(ctx(
+            case,
+            format!("comparison of the {who} with the reference"),
+        ))?;
+        let tables = (c.deviation_table(), c.disturbance_table(), c.verdict(&bars));
+        match tables {
+            (Ok(d), Ok(l), Ok(v)) => Ok((d, l, v)),
+            (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => Err(ctx(
+                case,
+                format!("comparison of the {who} with the reference"),
+            )(e)),
+        }
+    };
+    let (dev_c, load_c, verdict_c) = compare(Role::Coupled, runs.coupled)?;
+    let (dev_p, load_p, verdict_p) = compare(Role::Paper, runs.paper)?;
+    let (ew_c, ew_p) = (
+        verdict_c.value(Measure::EOmega),
+        verdict_p.value(Measure::EOmega),
+    );
     Ok(CaseData {
         case,
         slug: slug(&case.name),
@@ -254,5 +263,6 @@ pub(crate) fn analyse_case<'a>(
         load_c,
         load_p,
         ew_nrmse: (ew_c, ew_p),
+        verdicts: (verdict_c, verdict_p),
     })
 }

@@ -8,7 +8,7 @@ use spinsat_compare::{
 use spinsat_scenario::ModelKind;
 
 use crate::analysis::{CaseData, Role};
-use crate::markdown::fmt_drift;
+use crate::markdown::{fmt_drift, tolerance_text};
 
 pub(crate) fn tolerances_for(role: Role) -> Vec<Tolerance> {
     match role {
@@ -27,7 +27,9 @@ pub(crate) const AUDIT_COLUMNS: [AuditMetric; 4] = [
 pub(crate) fn audit_section(o: &mut String, d: &CaseData<'_>) -> Vec<(Role, bool)> {
     let _ = writeln!(
         o,
-        "Against the tolerances of section 2: analytic models ≤ 1e-10 (|q| ≤ 1e-12), the reference looser. ✓ within, ✗ outside.\n"
+        "Against the tolerances of section 2 — analytic models: {}; reference: {}. ✓ within, ✗ outside.\n",
+        tolerance_text(&analytic_tolerances()),
+        tolerance_text(&reference_tolerances())
     );
     let _ = writeln!(
         o,

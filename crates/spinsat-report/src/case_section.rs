@@ -3,13 +3,13 @@
 
 use std::fmt::Write;
 
-use spinsat_compare::{LoadPeaks, Pulse, Table, fmt_sig, fmt_trim, render_peaks};
+use spinsat_compare::{LoadPeaks, Pulse, fmt_sig, fmt_trim, render_peaks};
 use spinsat_scenario::ModelKind;
 
 use crate::analysis::{CaseData, Role};
 use crate::audit_section::audit_section;
 use crate::case_figures::FigureOut;
-use crate::markdown::{combined_table, image, opt, pct};
+use crate::markdown::{combined_table, image, pct};
 
 pub(crate) fn pulses_section(o: &mut String, d: &CaseData<'_>) {
     let (c, r, p) = (
@@ -71,41 +71,31 @@ pub(crate) fn pulses_section(o: &mut String, d: &CaseData<'_>) {
 pub(crate) fn impulses_section(o: &mut String, d: &CaseData<'_>) {
     let _ = writeln!(
         o,
-        "Two definitions. **B0 components** ∫F_d dt and ∫M_d dt, integrating the components in the rotating satellite frame — the paper's impulse and angular impulse (not a momentum change, because B0 rotates). **N frame** ‖∫R0·F_d dt‖ = m0‖Δv0‖ (the satellite's momentum change) and ‖∫R0·M_d dt‖ = ‖Δ(R0·J0·ω0)‖ (the change of its own angular momentum); the last column checks those identities against the satellite's motion (mismatch relative to ∫‖x‖ dt). Jump-aware trapezoid over t ∈ [{}, {}] s.\n",
+        "Two definitions. **B0 components** ∫F_d dt and ∫M_d dt, integrating the components in the rotating satellite frame — the paper's impulse and angular impulse (not a momentum change, because B0 rotates). **N frame** ‖∫R0·F_d dt‖ (in exact arithmetic the satellite's momentum change m0‖Δv0‖) and ‖∫R0·M_d dt‖. Jump-aware trapezoid on each run's own rows over t ∈ [{}, {}] s.\n",
         fmt_trim(d.coupled().imp.t_start_s, 6),
         fmt_trim(d.coupled().imp.t_end_s, 6)
     );
     let _ = writeln!(
         o,
-        "| load | model | ∫x dt in B0 (x, y, z) | ‖∫x dt‖ B0 (paper's) | ‖∫R0·x dt‖ N frame | satellite's own change | mismatch | ∫‖x‖ dt |"
+        "| load | model | ∫x dt in B0 (x, y, z) | ‖∫x dt‖ B0 (paper's) | ‖∫R0·x dt‖ N frame | ∫‖x‖ dt |"
     );
-    let _ = writeln!(o, "|---|---|---|---:|---:|---:|---:|---:|");
+    let _ = writeln!(o, "|---|---|---|---:|---:|---:|");
     for (load, unit) in [("F_d", "N·s"), ("M_d", "N·m·s")] {
         for r in &d.runs {
-            let (i, own, mis) = if load == "F_d" {
-                (
-                    &r.imp.force_n_s,
-                    r.consistency.momentum_change_n_s.norm(),
-                    r.consistency.force_mismatch_rel,
-                )
+            let i = if load == "F_d" {
+                &r.imp.force_n_s
             } else {
-                (
-                    &r.imp.torque_n_m_s,
-                    r.consistency.angular_momentum_change_n_m_s.norm(),
-                    r.consistency.torque_mismatch_rel,
-                )
+                &r.imp.torque_n_m_s
             };
             let _ = writeln!(
                 o,
-                "| {load} | {} | ({}, {}, {}) {unit} | {} {unit} | {} {unit} | {} {unit} | {} | {} {unit} |",
+                "| {load} | {} | ({}, {}, {}) {unit} | {} {unit} | {} {unit} | {} {unit} |",
                 r.role.name(),
                 fmt_sig(i.b0.x, 3),
                 fmt_sig(i.b0.y, 3),
                 fmt_sig(i.b0.z, 3),
                 fmt_sig(i.b0_norm, 3),
                 fmt_sig(i.inertial_norm, 3),
-                fmt_sig(own, 3),
-                fmt_sig(mis, 2),
                 fmt_sig(i.of_norm, 3),
             );
         }
@@ -205,25 +195,20 @@ pub(crate) fn case_section(
         fmt_trim(d.load_c.t_end_s, 6)
     );
     combined_table(o, &d.load_c, &d.load_p);
-    if case.model == ModelKind::Expand {
-        let _ = writeln!(
-            o,
-            "\nFor model E the RMS and NRMSE of F_d and M_d are dominated by the stop pulses (≈ 0.3 ms wide, ≈ 1.5e5 N): a pulse shifted by a fraction of its width already counts as a large pointwise difference. Compare the pulses by their impulse and peak (\"Stop pulses\" below) and by the motion they cause (the deviations).",
-        );
+    if let Some(text) = pulse_note(d) {
+        let _ = writeln!(o, "\n{text}");
     }
     let _ = writeln!(o, "\nDeviations from free flight, same metrics:\n");
     combined_table(o, &d.dev_c, &d.dev_p);
-    let vec_nrmse = |t: &Table, q: &str| t.group(q).and_then(|g| g.vector_nrmse);
+    let _ = writeln!(o, "\n#### Verdict against the reference\n");
     let _ = writeln!(
         o,
-        "\nVector NRMSE against the reference — e_ω: coupled {}, paper form {}; F_d: coupled {}, paper form {}; M_d: coupled {}, paper form {}.\n",
-        opt(d.ew_nrmse.0, 3),
-        opt(d.ew_nrmse.1, 3),
-        opt(vec_nrmse(&d.load_c, "F_d"), 3),
-        opt(vec_nrmse(&d.load_p, "F_d"), 3),
-        opt(vec_nrmse(&d.load_c, "M_d"), 3),
-        opt(vec_nrmse(&d.load_p, "M_d"), 3),
+        "The verdict of `spinsat compare`, at its default bars for model {} (each line: the measure, its value, its bar):\n",
+        case.model.as_str()
     );
+    for v in [&d.verdicts.0, &d.verdicts.1] {
+        let _ = writeln!(o, "{}", v.render_markdown());
+    }
     let _ = writeln!(o, "#### Peaks\n");
     let names: Vec<(String, String, &LoadPeaks)> = d
         .runs
@@ -267,4 +252,34 @@ pub(crate) fn case_section(
     let audits = audit_section(o, d);
     let _ = writeln!(o);
     CaseSummary { audits }
+}
+
+/// Model E: how large and how wide the reference's stop pulses are, measured, and what
+/// that does to a pointwise comparison of the loads.
+fn pulse_note(d: &CaseData<'_>) -> Option<String> {
+    let pulses = &d.reference().pulses;
+    let widths: Vec<f64> = pulses
+        .iter()
+        .filter_map(|p| p.t_end_s.map(|e| e - p.t_onset_s))
+        .collect();
+    let peak = pulses.iter().map(|p| p.peak_n).reduce(f64::max)?;
+    let (lo, hi) = widths
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), w| {
+            (a.min(*w), b.max(*w))
+        });
+    let width = if widths.is_empty() {
+        "that stay taut".to_string()
+    } else {
+        format!(
+            "{}–{} ms wide (the bounces that slacken)",
+            fmt_sig(lo * 1e3, 2),
+            fmt_sig(hi * 1e3, 2)
+        )
+    };
+    Some(format!(
+        "In this case the reference's {} stop pulses peak at up to {} N and are {width}: where they dominate ∫F² dt, the RMS and pointwise NRMSE of F_d and M_d measure how far the pulses are shifted, not how well they agree. The verdict below judges the pulses by onset, impulse and peak, and the loads outside the pulse windows.",
+        pulses.len(),
+        fmt_sig(peak, 3),
+    ))
 }

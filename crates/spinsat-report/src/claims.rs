@@ -1,4 +1,4 @@
-//! The paper's claims (SPEC §7) as data, the measures they are compared with, the
+//! The paper's claims (docs/physics.md §9) as data, the measures they are compared with, the
 //! order-of-magnitude verdict, and the paragraph on what cannot hold at once.
 
 use std::fmt::Write;
@@ -106,7 +106,7 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * b.abs().max(1.0)
 }
 
-/// SPEC §7 for a working condition of `model` with release interval `te_s`; `None` when
+/// docs/physics.md §9 for a working condition of `model` with release interval `te_s`; `None` when
 /// the paper has no such condition.
 pub(crate) fn paper_case(model: ModelKind, te_s: f64) -> Option<PaperCase> {
     use Quantity::*;
@@ -306,7 +306,7 @@ fn opt(x: Option<f64>, sig: usize) -> String {
     x.map_or_else(|| "—".into(), |v| fmt_sig(v, sig))
 }
 
-/// The paragraph(s) on what cannot hold at once (SPEC §7), every number measured or
+/// The paragraph(s) on what cannot hold at once (docs/physics.md §9), every number measured or
 /// derived from the scenario.
 pub(crate) fn inconsistency_text(facts: &[CaseFacts]) -> String {
     let mut o = String::new();

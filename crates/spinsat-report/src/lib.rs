@@ -145,7 +145,7 @@ pub fn render(input: &ReportInput<'_>) -> Result<Vec<ReportFile>, ReportError> {
     );
     let _ = writeln!(
         md,
-        "Runs of every case: **coupled** — the exact Newton–Euler model (constraint forces eliminated, conserves momentum and angular momentum); **paper form** — the equations as published (eqs. 9 and 12), kept to show what their omissions cost; **free flight** — every IPS locked for the whole run, the baseline of the deviations; **reference** — the independent reference, in the role of the paper's finite-element model. Every number is measured from the trajectories by spinsat-compare and printed to fixed significant figures.\n"
+        "Runs of every case: **coupled** — the exact Newton–Euler model (constraint forces eliminated, conserves momentum and angular momentum); **paper form** — the equations as published (eqs. 9 and 12), kept to show what their omissions cost; **free flight** — every IPS locked for the whole run, the baseline of the deviations; **reference** — the independent reference, in the role of the paper's finite-element model. Sections 2, 3 and 5 are computed from the trajectories (spinsat-compare), printed to fixed significant figures; section 1 shows the fixture and what follows from it in closed form; the paper's own numbers are quoted as the paper gives them.\n"
     );
     let _ = writeln!(
         md,

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use spinsat_compare::{analytic_tolerances, reference_tolerances};
+use spinsat_compare::{Measure, analytic_tolerances, reference_tolerances};
 use spinsat_scenario::{Pose, Scenario};
 
 use crate::analysis::{CaseData, Role, Run};
@@ -58,7 +58,7 @@ pub(crate) fn claims_section(o: &mut String, facts: &[CaseFacts], data: &[CaseDa
     }
     let _ = writeln!(
         o,
-        "One row per claim of SPEC §7 (the paper's §4 text). Verdict: \"same order\" when |log10(measured / claimed)| < 0.5, otherwise ×10^k with k the rounded decade; the duration also with its signed difference. Measured values to 3 significant figures; the measure used is stated per row (\"stop pulses\": from each tightening to its slackening, detected from the run's own states).\n"
+        "One row per claim of the paper's §4 text (docs/physics.md §9). Verdict: \"same order\" when |log10(measured / claimed)| < 0.5, otherwise ×10^k with k the rounded decade; the duration also with its signed difference. Measured values to 3 significant figures; the measure used is stated per row (\"stop pulses\": from each tightening to its slackening, detected from the run's own states).\n"
     );
     let _ = writeln!(
         o,
@@ -96,47 +96,51 @@ pub(crate) fn summary_section(o: &mut String, data: &[CaseData<'_>], summaries: 
     let _ = writeln!(o, "## 2. Summary\n");
     let _ = writeln!(
         o,
-        "Conservation audit verdict of every run against its tolerances (details per case in section 3, \"Conservation audit\"), vector NRMSE against the reference, and deployment duration.\n"
+        "Conservation audit verdict of every run against its tolerances (details per case in section 3, \"Conservation audit\"), the verdict against the reference (the measures of `spinsat compare` at its default bars, section 3, \"Verdict against the reference\"), the e_ω NRMSE and the deployment duration.\n"
     );
     let _ = writeln!(
         o,
-        "Audit tolerances — analytic models (coupled, paper form, free flight): {}. Reference (a first-order rapier integration, so looser): {}. ΔP is relative to the momentum scale Σ m_i max_t|v_i|, H is about the system CoM, the energy rise is max_t (E(t) − min_{{s≤t}} E(s)) with the spring and stop potential recomputed from the body states; max|E − E(0)|/E(0) (with damping the energy must fall) and the consistency of the reported e_spring are shown without a limit. The paper form is expected to fail the angular-momentum check: that is the point of keeping it.\n",
+        "Audit tolerances — analytic models (coupled, paper form, free flight): {}. Reference (a first-order rapier integration, so looser): {}. ΔP is relative to the momentum scale Σ m_i max_t|v_i|, H is about the system CoM, the energy rise is max_t (E(t) − min_{{s≤t}} E(s)) with the spring and stop potential recomputed from the body states; max|E − E(0)|/E(0) (with damping the energy must fall) and the consistency of the reported e_spring are shown without a limit.\n",
         tolerance_text(&analytic_tolerances()),
         tolerance_text(&reference_tolerances())
     );
     let _ = writeln!(
         o,
-        "| case | model | audit | e_ω NRMSE | F_d NRMSE | M_d NRMSE | duration (s) |"
+        "| case | model | audit | verdict against the reference | e_ω NRMSE | duration (s) |"
     );
-    let _ = writeln!(o, "|---|---|---|---:|---:|---:|---:|");
+    let _ = writeln!(o, "|---|---|---|---|---:|---:|");
     for (d, s) in data.iter().zip(summaries) {
         for (role, pass) in &s.audits {
-            let verdict = if *pass { "pass" } else { "**FAIL**" };
-            let (ew, fd, md, dur) = match role {
+            let audit = if *pass { "pass" } else { "**FAIL**" };
+            let (verdict, ew, dur) = match role {
                 Role::Coupled | Role::Paper => {
-                    let (t, ew, r) = if *role == Role::Coupled {
-                        (&d.load_c, d.ew_nrmse.0, d.coupled())
+                    let (v, r) = if *role == Role::Coupled {
+                        (&d.verdicts.0, d.coupled())
                     } else {
-                        (&d.load_p, d.ew_nrmse.1, d.paper())
+                        (&d.verdicts.1, d.paper())
+                    };
+                    let failed: Vec<&str> = v.failures().map(|l| l.measure.key()).collect();
+                    let verdict = if failed.is_empty() {
+                        "pass".to_string()
+                    } else {
+                        format!("**FAIL** ({})", failed.join(", "))
                     };
                     (
-                        opt(ew, 3),
-                        opt(t.group("F_d").and_then(|g| g.vector_nrmse), 3),
-                        opt(t.group("M_d").and_then(|g| g.vector_nrmse), 3),
+                        verdict,
+                        opt(v.value(Measure::EOmega), 3),
                         opt(r.duration.duration_s, 4),
                     )
                 }
                 Role::Reference => (
                     "—".into(),
                     "—".into(),
-                    "—".into(),
                     opt(d.reference().duration.duration_s, 4),
                 ),
-                Role::FreeFlight => ("—".into(), "—".into(), "—".into(), "—".into()),
+                Role::FreeFlight => ("—".into(), "—".into(), "—".into()),
             };
             let _ = writeln!(
                 o,
-                "| `{}` | {} | {verdict} | {ew} | {fd} | {md} | {dur} |",
+                "| `{}` | {} | {audit} | {verdict} | {ew} | {dur} |",
                 d.case.name,
                 role.name()
             );

@@ -5,7 +5,7 @@
 //! dynamics; what is checked is the rendering: the same input gives the same bytes,
 //! every figure the markdown links is rendered and every rendered figure is linked,
 //! figures carry a title, axis labels with units and a legend, the claims table has one
-//! row per claim of SPEC §7, and nothing machine-specific (paths, the scenario's source)
+//! row per claim of docs/physics.md §9, and nothing machine-specific (paths, the scenario's source)
 //! leaks into the report.
 
 use std::collections::BTreeSet;

@@ -78,7 +78,7 @@ pub enum TrajectoryError {
     },
     /// The header lacks a column the format requires.
     #[error(
-        "{path}: missing column `{column}` (a spinsat trajectory needs t, the 13 state columns of sat and of every ips<k>, fd_x..md_z and e_spring)"
+        "{path}: missing column `{column}` (a spinsat trajectory has t, the 13 state columns of sat and of every ips<k>, alpha<k> and alpha<k>_dot for model U, fd_x..md_z and e_spring; see docs/format.md)"
     )]
     MissingColumn {
         /// The file.

@@ -6,7 +6,7 @@
 //! properties of the shapes involved ([`mass`]); and the [`Trajectory`] every model
 //! produces with its CSV interchange format.
 //!
-//! Frames (SPEC §2): N is the inertial frame, B0 the satellite body frame (x = spin axis),
+//! Frames (docs/physics.md §1): N is the inertial frame, B0 the satellite body frame (x = spin axis),
 //! Bk the frame of IPS k. Quaternions are Hamilton, scalar first, body → N.
 //!
 //! ```
@@ -28,4 +28,6 @@ pub use scenario::{
     Case, ExpandParams, IpsSet, IpsShape, ModelKind, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML, Pose,
     Satellite, Scenario, UnfoldParams,
 };
-pub use trajectory::{BodyState, CsvStream, HingeState, Sample, Trajectory, body_name, csv_header};
+pub use trajectory::{
+    BodyState, Columns, CsvStream, HingeState, Sample, Trajectory, body_name, csv_header,
+};

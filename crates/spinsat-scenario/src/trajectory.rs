@@ -1,5 +1,5 @@
 //! [`Trajectory`]: the time samples every model produces, and its CSV interchange format
-//! (SPEC §6). Any program that writes this CSV can be compared against the reference.
+//! (docs/format.md). Any program that writes this CSV can be compared against the reference.
 //!
 //! Columns: `t`; for body `sat` and each `ips1..ipsN`: `<b>_rx <b>_ry <b>_rz <b>_vx <b>_vy
 //! <b>_vz <b>_qw <b>_qx <b>_qy <b>_qz <b>_wx <b>_wy <b>_wz`; then (model U) `alpha1
@@ -70,20 +70,12 @@ const LOAD_FIELDS: [&str; 6] = ["fd_x", "fd_y", "fd_z", "md_x", "md_y", "md_z"];
 
 /// The exact CSV header for `n_ips` IPS, with or without hinge columns.
 pub fn csv_header(n_ips: usize, hinges: bool) -> Vec<String> {
-    let mut h = vec!["t".to_string()];
-    for b in 0..=n_ips {
-        let name = body_name(b);
-        h.extend(BODY_FIELDS.iter().map(|f| format!("{name}_{f}")));
+    Columns {
+        ips_states: n_ips,
+        hinges: if hinges { n_ips } else { 0 },
+        e_spring: true,
     }
-    if hinges {
-        for k in 1..=n_ips {
-            h.push(format!("alpha{k}"));
-            h.push(format!("alpha{k}_dot"));
-        }
-    }
-    h.extend(LOAD_FIELDS.iter().map(|s| s.to_string()));
-    h.push("e_spring".into());
-    h
+    .names()
 }
 
 /// CSV name of body `b` (0 = `sat`, k = `ips<k>`).
@@ -147,8 +139,42 @@ impl Trajectory {
 
     /// Read a CSV from any reader; `path` names it in errors. Columns are found by name
     /// (extra columns are ignored); the number of IPS is the number of `ips<k>_rx` columns
-    /// and the hinge columns are read when `alpha1` is present.
+    /// and the hinge columns are read when `alpha1` is present. Every column of the format
+    /// is required, `e_spring` included: see [`Trajectory::read_csv_partial_from`] for files
+    /// that hold only part of it.
     pub fn read_csv_from(input: impl Read, path: &Path) -> Result<Trajectory, TrajectoryError> {
+        let (traj, columns) = Trajectory::read_csv_partial_from(input, path)?;
+        if !columns.e_spring {
+            return Err(TrajectoryError::MissingColumn {
+                path: path.to_path_buf(),
+                column: "e_spring".into(),
+            });
+        }
+        Ok(traj)
+    }
+
+    /// Read a CSV file that may hold only part of the format (see [`Columns`]).
+    pub fn read_csv_partial(
+        path: impl AsRef<Path>,
+    ) -> Result<(Trajectory, Columns), TrajectoryError> {
+        let path = path.as_ref();
+        let file = std::fs::File::open(path).map_err(|source| TrajectoryError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Trajectory::read_csv_partial_from(file, path)
+    }
+
+    /// Read a CSV that may hold only part of the format: `t`, the 13 state columns of `sat`
+    /// and `fd_x … md_z` are required; the IPS states (`ips<k>_*`, 13 columns per IPS, IPS
+    /// 1..n without gaps), the hinge columns (`alpha<k>`, `alpha<k>_dot`) and `e_spring`
+    /// are optional, each group all or nothing. What the file held is returned beside the
+    /// trajectory: a sample has the satellite plus `columns.ips_states` bodies, and
+    /// `e_spring_j` is 0 when the column is absent.
+    pub fn read_csv_partial_from(
+        input: impl Read,
+        path: &Path,
+    ) -> Result<(Trajectory, Columns), TrajectoryError> {
         let p = || path.to_path_buf();
         let mut r = csv::ReaderBuilder::new()
             .flexible(true)
@@ -158,13 +184,18 @@ impl Trajectory {
             .headers()
             .map_err(|source| TrajectoryError::Csv { path: p(), source })?
             .iter()
-            .map(str::to_string)
+            // A byte-order mark is not part of the first column's name.
+            .map(|h| h.trim_start_matches('\u{feff}').to_string())
             .collect();
-        let n_ips = (1..)
-            .take_while(|k| header.iter().any(|h| *h == format!("ips{k}_rx")))
-            .count();
-        let hinges = header.iter().any(|h| h == "alpha1");
-        let expected = csv_header(n_ips, hinges);
+        let has = |name: &str| header.iter().any(|h| h == name);
+        let n_ips = (1..).take_while(|k| has(&format!("ips{k}_rx"))).count();
+        let n_hinges = (1..).take_while(|k| has(&format!("alpha{k}"))).count();
+        let columns = Columns {
+            ips_states: n_ips,
+            hinges: n_hinges,
+            e_spring: has("e_spring"),
+        };
+        let expected = columns.names();
         let mut index = Vec::with_capacity(expected.len());
         for col in &expected {
             match header.iter().position(|h| h == col) {
@@ -247,19 +278,19 @@ impl Trajectory {
                     w_rad_s,
                 });
             }
-            let hinges_k = if hinges {
-                (0..n_ips)
-                    .map(|_| HingeState {
-                        alpha_rad: it.next().unwrap_or_default(),
-                        alpha_dot_rad_s: it.next().unwrap_or_default(),
-                    })
-                    .collect()
-            } else {
-                Vec::new()
-            };
+            let hinges_k = (0..n_hinges)
+                .map(|_| HingeState {
+                    alpha_rad: it.next().unwrap_or_default(),
+                    alpha_dot_rad_s: it.next().unwrap_or_default(),
+                })
+                .collect();
             let fd_n = next3(&mut it);
             let md_n_m = next3(&mut it);
-            let e_spring_j = it.next().unwrap_or_default();
+            let e_spring_j = if columns.e_spring {
+                it.next().unwrap_or_default()
+            } else {
+                0.0
+            };
             samples.push(Sample {
                 t_s,
                 bodies,
@@ -272,7 +303,50 @@ impl Trajectory {
         if samples.is_empty() {
             return Err(TrajectoryError::NoRows { path: p() });
         }
-        Ok(Trajectory { samples })
+        Ok((Trajectory { samples }, columns))
+    }
+}
+
+/// Which of the trajectory format's column groups a file holds. `t`, the 13 state columns
+/// of `sat` and `fd_x … md_z` are always there; the rest is optional for files written by
+/// other programs (a minimal file is enough to judge e_ω, F_d and M_d).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Columns {
+    /// Number of IPS whose 13 state columns are present (`ips1_rx` … `ipsN_wz`).
+    pub ips_states: usize,
+    /// Number of IPS whose hinge columns are present (`alpha<k>`, `alpha<k>_dot`).
+    pub hinges: usize,
+    /// Whether `e_spring` is present.
+    pub e_spring: bool,
+}
+
+impl Columns {
+    /// What an in-memory trajectory holds: every group its samples carry, `e_spring`
+    /// included.
+    pub fn of(traj: &Trajectory) -> Columns {
+        Columns {
+            ips_states: traj.n_ips(),
+            hinges: traj.samples.first().map_or(0, |s| s.hinges.len()),
+            e_spring: true,
+        }
+    }
+
+    /// The column names, in the format's order.
+    pub fn names(&self) -> Vec<String> {
+        let mut h = vec!["t".to_string()];
+        for b in 0..=self.ips_states {
+            let name = body_name(b);
+            h.extend(BODY_FIELDS.iter().map(|f| format!("{name}_{f}")));
+        }
+        for k in 1..=self.hinges {
+            h.push(format!("alpha{k}"));
+            h.push(format!("alpha{k}_dot"));
+        }
+        h.extend(LOAD_FIELDS.iter().map(|s| s.to_string()));
+        if self.e_spring {
+            h.push("e_spring".into());
+        }
+        h
     }
 }
 

@@ -13,7 +13,7 @@ fn closed_form_paper_fixture_mass_properties() {
     assert_relative_eq!(j0[(0, 0)], 27.0, epsilon = 1e-12);
     assert_relative_eq!(j0[(1, 1)], 49.625, epsilon = 1e-12);
     assert_relative_eq!(j0[(2, 2)], 49.625, epsilon = 1e-12);
-    // I_h = m (w² + t²)/12 + m d² = 2 (0.25 + 0.0025)/12 + 2·0.0625 (SPEC §3).
+    // I_h = m (w² + t²)/12 + m d² = 2 (0.25 + 0.0025)/12 + 2·0.0625 (docs/physics.md §2).
     assert_relative_eq!(s.unfold_hinge_inertia_kg_m2(), 0.1670833, epsilon = 1e-7);
     assert_eq!(s.cases.len(), 4);
     let names: Vec<_> = s.cases.iter().map(|c| c.name.as_str()).collect();
@@ -35,7 +35,7 @@ fn closed_form_paper_fixture_mass_properties() {
 
 #[test]
 fn closed_form_spin_axis_ratios_of_spec() {
-    // SPEC §3: J_x / J_transverse ≈ 0.54 bare, 0.58 stowed, 0.60 U deployed, 0.61 E
+    // docs/physics.md §2: J_x / J_transverse ≈ 0.54 bare, 0.58 stowed, 0.60 U deployed, 0.61 E
     // deployed. Deployed U by hand: J_x = 27 + 3 (0.0420833 + 2·0.85²) = 31.4613,
     // J_t = 49.625 + 2·0.85²·1.5 + 1.5 (0.1070833 + 0.1483333) = 52.1756.
     let s = Scenario::paper();

@@ -1,4 +1,4 @@
-//! The conservation audit (SPEC §6): momentum, angular momentum about the system CoM,
+//! The conservation audit (docs/physics.md §5): momentum, angular momentum about the system CoM,
 //! energy with the potential recomputed from the body states, quaternion norms — and
 //! tolerances that carry their scale.
 

@@ -1,4 +1,4 @@
-//! Deviations from free flight (SPEC §6): e_r, e_v, e_a (wrapped Euler differences,
+//! Deviations from free flight (docs/physics.md §5): e_r, e_v, e_a (wrapped Euler differences,
 //! stored as yaw, pitch, roll) and e_ω.
 
 use std::f64::consts::TAU;

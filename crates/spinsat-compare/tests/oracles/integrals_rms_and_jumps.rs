@@ -31,7 +31,7 @@ fn a_step_between_rows_integrates_exactly_once_its_instant_is_marked() {
 
 #[test]
 fn an_event_row_holding_the_value_after_the_jump_integrates_exactly_once_marked() {
-    // SPEC §6: the row at an event holds the value just after it.
+    // docs/format.md: the row at an event holds the value just after it.
     let t = grid(1.0, 0.1);
     let s = step(&t, 0.4 - 1e-15);
     assert_relative_eq!(s.integral(), 0.65, epsilon = 1e-12); // smeared over [0.3, 0.4]

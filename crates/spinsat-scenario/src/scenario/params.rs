@@ -108,7 +108,7 @@ impl IpsSet {
     }
 }
 
-/// Model U parameters: each IPS a cuboid pack on a hinge along x (SPEC §3, §4).
+/// Model U parameters: each IPS a cuboid pack on a hinge along x (docs/physics.md §3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct UnfoldParams {
     /// Hinge line through P_k = hinge_radius·e_k, m.
@@ -129,7 +129,7 @@ pub struct UnfoldParams {
     pub damping_per_s: f64,
 }
 
-/// Model E parameters: each IPS a free sphere tied by a 6-DOF spring and a stop (SPEC §5).
+/// Model E parameters: each IPS a free sphere tied by a 6-DOF spring and a stop (docs/physics.md §4).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExpandParams {
     /// Shape of the inflated IPS.

@@ -1,0 +1,259 @@
+//! The measures of a verdict and their bars.
+
+use serde::Serialize;
+use spinsat_scenario::ModelKind;
+
+use crate::error::CompareError;
+
+/// A measure of the verdict table. Its key (`e-omega`, `pulse-onset`, …) names it on the
+/// command line (`--bar pulse-onset=2e-7`) and in JSON.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Measure {
+    /// Vector NRMSE of e_ω = ω0 − ω0,ff.
+    EOmega,
+    /// Vector NRMSE of F_d over the whole trace.
+    Fd,
+    /// Vector NRMSE of M_d over the whole trace.
+    Md,
+    /// Largest |α_k − α_k,ref| over the rows and hinges, rad (model U).
+    HingeAngle,
+    /// Vector NRMSE of F_d outside the stop-pulse windows (model E).
+    FdOutsidePulses,
+    /// Vector NRMSE of M_d outside the stop-pulse windows (model E).
+    MdOutsidePulses,
+    /// Number of pulses that one file has and the other has not, over all ties (model E).
+    PulseCount,
+    /// Largest |Δ onset| of a pulse, s (model E).
+    PulseOnset,
+    /// Largest relative difference of a pulse impulse ∫T dt (model E).
+    PulseImpulse,
+    /// Largest relative difference of a pulse peak tension (model E).
+    PulsePeak,
+}
+
+impl Measure {
+    /// Every measure, in table order.
+    pub const ALL: [Measure; 10] = [
+        Measure::EOmega,
+        Measure::Fd,
+        Measure::Md,
+        Measure::HingeAngle,
+        Measure::PulseCount,
+        Measure::PulseOnset,
+        Measure::PulseImpulse,
+        Measure::PulsePeak,
+        Measure::FdOutsidePulses,
+        Measure::MdOutsidePulses,
+    ];
+
+    /// The key on the command line and in JSON.
+    pub fn key(self) -> &'static str {
+        match self {
+            Measure::EOmega => "e-omega",
+            Measure::Fd => "fd",
+            Measure::Md => "md",
+            Measure::HingeAngle => "hinge-angle",
+            Measure::FdOutsidePulses => "fd-outside-pulses",
+            Measure::MdOutsidePulses => "md-outside-pulses",
+            Measure::PulseCount => "pulse-count",
+            Measure::PulseOnset => "pulse-onset",
+            Measure::PulseImpulse => "pulse-impulse",
+            Measure::PulsePeak => "pulse-peak",
+        }
+    }
+
+    /// The measure of `key`.
+    pub fn from_key(key: &str) -> Option<Measure> {
+        Measure::ALL.into_iter().find(|m| m.key() == key)
+    }
+
+    /// What it is, for the table.
+    pub fn label(self) -> &'static str {
+        match self {
+            Measure::EOmega => "e_ω NRMSE",
+            Measure::Fd => "F_d NRMSE",
+            Measure::Md => "M_d NRMSE",
+            Measure::HingeAngle => "max |Δα|",
+            Measure::FdOutsidePulses => "F_d NRMSE outside the pulses",
+            Measure::MdOutsidePulses => "M_d NRMSE outside the pulses",
+            Measure::PulseCount => "pulses unmatched",
+            Measure::PulseOnset => "pulse onset, max |Δt|",
+            Measure::PulseImpulse => "pulse impulse, max rel. diff.",
+            Measure::PulsePeak => "pulse peak, max rel. diff.",
+        }
+    }
+
+    /// Unit of its value ("" for a ratio or a count).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Measure::HingeAngle => "rad",
+            Measure::PulseOnset => "s",
+            _ => "",
+        }
+    }
+
+    /// Whether the measure is judged for `model` by default (the whole-trace F_d and M_d
+    /// NRMSE of model E are shown only: see the module docs).
+    pub fn applies_to(self, model: ModelKind) -> bool {
+        match model {
+            ModelKind::Unfold => matches!(
+                self,
+                Measure::EOmega | Measure::Fd | Measure::Md | Measure::HingeAngle
+            ),
+            ModelKind::Expand => !matches!(self, Measure::HingeAngle),
+        }
+    }
+
+    /// Whether it is an NRMSE (what `--tolerance` sets).
+    pub fn is_nrmse(self) -> bool {
+        matches!(
+            self,
+            Measure::EOmega
+                | Measure::Fd
+                | Measure::Md
+                | Measure::FdOutsidePulses
+                | Measure::MdOutsidePulses
+        )
+    }
+}
+
+/// The bars of the judged measures (a measure without a bar is shown, not judged).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bars {
+    model: Option<ModelKind>,
+    bars: Vec<(Measure, f64)>,
+}
+
+impl Bars {
+    /// No bar at all: every measure is shown only.
+    pub fn none() -> Bars {
+        Bars {
+            model: None,
+            bars: Vec::new(),
+        }
+    }
+
+    /// The default bars of `model`, a few times the agreement that the coupled analytic
+    /// model reaches against the rapier reference at their default settings (the gate
+    /// tests measure it), and far below what the published ("paper") formulation or a
+    /// model with one wrong term gives:
+    /// * model U — e_ω, F_d, M_d NRMSE ≤ 1e-6 and max |Δα| ≤ 1e-6 rad: the reference's
+    ///   own error is ≈ 1.4e-7, 2.9e-7, 1.4e-7 and 5e-8 rad; the paper form is at 0.6–1.
+    /// * model E — e_ω NRMSE ≤ 1e-4; every pulse matched; onsets within 1e-6 s; impulses
+    ///   and peaks within 3e-4; F_d, M_d NRMSE outside the pulse windows ≤ 1e-3. A model
+    ///   that damps dΔ/dt instead of Δ̇ is at e_ω 7e-4, impulses 1.1e-3, peaks 2e-3.
+    pub fn default_for(model: ModelKind) -> Bars {
+        let bars = match model {
+            ModelKind::Unfold => vec![
+                (Measure::EOmega, 1e-6),
+                (Measure::Fd, 1e-6),
+                (Measure::Md, 1e-6),
+                (Measure::HingeAngle, 1e-6),
+            ],
+            ModelKind::Expand => vec![
+                (Measure::EOmega, 1e-4),
+                (Measure::PulseCount, 0.0),
+                (Measure::PulseOnset, 1e-6),
+                (Measure::PulseImpulse, 3e-4),
+                (Measure::PulsePeak, 3e-4),
+                (Measure::FdOutsidePulses, 1e-3),
+                (Measure::MdOutsidePulses, 1e-3),
+            ],
+        };
+        Bars {
+            model: Some(model),
+            bars,
+        }
+    }
+
+    /// The bar of `measure`, if it is judged.
+    pub fn get(&self, measure: Measure) -> Option<f64> {
+        self.bars.iter().find(|(m, _)| *m == measure).map(|x| x.1)
+    }
+
+    /// The judged measures and their bars.
+    pub fn iter(&self) -> impl Iterator<Item = (Measure, f64)> + '_ {
+        self.bars.iter().copied()
+    }
+
+    /// Judge `measure` against `bar` (a finite number ≥ 0; 0 only for the pulse count).
+    /// A measure that does not apply to the bars' model is an error.
+    pub fn set(&mut self, measure: Measure, bar: f64) -> Result<(), CompareError> {
+        let bad = |message: String| CompareError::InvalidInput {
+            what: format!("bar `{}`", measure.key()),
+            message,
+        };
+        let ok = bar.is_finite() && (bar > 0.0 || (bar == 0.0 && measure == Measure::PulseCount));
+        if !ok {
+            return Err(bad(format!(
+                "must be a finite number > 0{}, got {bar}",
+                if measure == Measure::PulseCount {
+                    " (or 0)"
+                } else {
+                    ""
+                }
+            )));
+        }
+        if let Some(model) = self.model
+            && !measure.applies_to(model)
+        {
+            return Err(bad(format!(
+                "does not apply to model {} (its measures: {})",
+                model.as_str(),
+                Measure::ALL
+                    .iter()
+                    .filter(|m| m.applies_to(model))
+                    .map(|m| m.key())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        match self.bars.iter_mut().find(|(m, _)| *m == measure) {
+            Some(slot) => slot.1 = bar,
+            None => self.bars.push((measure, bar)),
+        }
+        Ok(())
+    }
+
+    /// Every judged NRMSE bar set to `bar` (what `--tolerance` does).
+    pub fn set_nrmse(&mut self, bar: f64) -> Result<(), CompareError> {
+        let nrmse: Vec<Measure> = self
+            .bars
+            .iter()
+            .map(|(m, _)| *m)
+            .filter(|m| m.is_nrmse())
+            .collect();
+        for m in nrmse {
+            self.set(m, bar)?;
+        }
+        Ok(())
+    }
+
+    /// Apply `key=value` (e.g. `pulse-onset=2e-7`).
+    pub fn set_assignment(&mut self, text: &str) -> Result<(), CompareError> {
+        let bad = |message: String| CompareError::InvalidInput {
+            what: format!("--bar {text}"),
+            message,
+        };
+        let (key, value) = text
+            .split_once('=')
+            .ok_or_else(|| bad("expected KEY=VALUE, e.g. pulse-onset=2e-7".into()))?;
+        let measure = Measure::from_key(key.trim()).ok_or_else(|| {
+            bad(format!(
+                "unknown measure `{}`; known: {}",
+                key.trim(),
+                Measure::ALL
+                    .iter()
+                    .map(|m| m.key())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        let bar: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{}` is not a number", value.trim())))?;
+        self.set(measure, bar)
+    }
+}
