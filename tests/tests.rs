@@ -5,3 +5,4 @@ mod audit;
 mod cli;
 mod golden;
 mod reference;
+mod verdict;

@@ -92,6 +92,7 @@ pub mod convergence;
 pub mod deviation;
 mod error;
 pub mod events;
+pub mod gate;
 pub mod golden;
 pub mod identity;
 pub mod kinematics;
