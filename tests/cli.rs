@@ -1,6 +1,7 @@
-//! The command line, run as a real process in a temporary directory: every command works
-//! with the embedded fixture, bad input exits non-zero with a message naming the field and
-//! writes no output file.
+//! The command line, run as a real process in a temporary directory (never the repository
+//! root): every command works with the embedded fixture; the exit status is 0 done or pass,
+//! 1 a verdict over its bar, 2 an error; bad input is an error naming the field and writes
+//! no output file.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -40,15 +41,21 @@ fn cli_help_on_every_subcommand() {
     let dir = tempfile::tempdir().unwrap();
     for args in [
         &["--help"][..],
+        &["scenario", "--help"],
         &["scenario", "show", "--help"],
         &["run", "--help"],
+        &["compare", "--help"],
         &["report", "--help"],
+        &["golden", "--help"],
+        &["check", "--help"],
     ] {
         let o = spinsat(dir.path(), args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(out.contains("Usage"), "{args:?}");
         assert!(
-            String::from_utf8_lossy(&o.stdout).contains("Usage"),
-            "{args:?}"
+            !out.contains("SPEC"),
+            "{args:?} cites a document users do not have"
         );
     }
 }
@@ -73,7 +80,7 @@ fn cli_bad_fixture_names_the_field_and_writes_nothing() {
             "bad.toml",
         ],
     );
-    assert!(!o.status.success());
+    assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     assert!(
         err.contains("bad.toml") && err.contains("case[1].interval_s") && err.contains("-0.4"),
@@ -84,7 +91,16 @@ fn cli_bad_fixture_names_the_field_and_writes_nothing() {
         dir.path(),
         &["scenario", "show", "--fixture", "missing.toml"],
     );
-    assert!(!o.status.success() && stderr(&o).contains("missing.toml"));
+    assert!(o.status.code() == Some(2) && stderr(&o).contains("missing.toml"));
+    let o = spinsat(
+        dir.path(),
+        &[
+            "run", "--case", "nope", "--model", "coupled", "--csv", "out.csv",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nope") && stderr(&o).contains("unfold-te0.01"));
+    assert!(!dir.path().join("out.csv").exists());
 }
 
 #[test]
@@ -110,42 +126,243 @@ fn cli_run_writes_a_trajectory_that_reads_back() {
 }
 
 #[test]
-fn cli_compare_exit_status_follows_the_tolerance() {
+fn cli_run_rk4_and_the_reference_at_a_coarser_step() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
-    for model in ["coupled", "paper"] {
-        let o = spinsat(
+    let args = |model: &str, out: &str, extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "run",
+            "--case",
+            "unfold-te0.01",
+            "--model",
+            model,
+            "--csv",
+            out,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        spinsat(p, &a)
+    };
+    let o = run(args("coupled", "rk4.csv", &["--rk4-step-s", "1e-3"]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(args("reference", "ref.csv", &["--ref-dt", "1e-4"]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("reference"), "{}", stderr(&o));
+    // Both are right models of the case, one at a coarser accuracy than the other: the
+    // RK4 run is within the loosened bar of the coarse reference.
+    let o = spinsat(
+        p,
+        &[
+            "compare",
+            "rk4.csv",
+            "ref.csv",
+            "--tolerance",
+            "1e-3",
+            "--bar",
+            "hinge-angle=1e-4",
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let t = spinsat_scenario::Trajectory::read_csv(p.join("ref.csv")).unwrap();
+    assert_eq!(t.samples.len(), 2001);
+    for bad in [
+        args("coupled", "x.csv", &["--rk4-step-s", "0"]),
+        args("reference", "x.csv", &["--ref-dt", "-1"]),
+        args("coupled", "x.csv", &["--rtol", "NaN"]),
+    ] {
+        let o = run(bad.clone());
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(!p.join("x.csv").exists());
+    }
+}
+
+fn golden(case: &str) -> String {
+    format!(
+        "{}/fixtures/golden/reference/{case}.csv",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn cli_compare_passes_right_models_and_fails_wrong_ones_on_both_model_kinds() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    for case in ["unfold-te0.01", "expand-te0.01"] {
+        for model in ["coupled", "paper"] {
+            let out = format!("{case}.{model}.csv");
+            let o = spinsat(p, &["run", "--case", case, "--model", model, "--csv", &out]);
+            assert!(o.status.success(), "{}", stderr(&o));
+        }
+        let right = spinsat(
+            p,
+            &["compare", &format!("{case}.coupled.csv"), &golden(case)],
+        );
+        let stdout = String::from_utf8_lossy(&right.stdout);
+        assert_eq!(
+            right.status.code(),
+            Some(0),
+            "{case}: {stdout}{}",
+            stderr(&right)
+        );
+        assert!(
+            stdout.contains(&format!("case `{case}`")),
+            "the case is inferred"
+        );
+        assert!(stdout.contains("Verdict: pass."), "{stdout}");
+        let wrong = spinsat(p, &["compare", &format!("{case}.paper.csv"), &golden(case)]);
+        assert_eq!(wrong.status.code(), Some(1), "{case}: {}", stderr(&wrong));
+        assert!(stderr(&wrong).contains("e-omega"), "{}", stderr(&wrong));
+        // The JSON verdict for another team's CI.
+        let json = spinsat(
             p,
             &[
-                "run",
-                "--case",
-                "unfold-te0.01",
-                "--model",
-                model,
-                "--csv",
-                &format!("{model}.csv"),
+                "compare",
+                &format!("{case}.paper.csv"),
+                &golden(case),
+                "--format",
+                "json",
             ],
         );
-        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(json.status.code(), Some(1));
+        let out = String::from_utf8_lossy(&json.stdout);
+        assert!(
+            out.contains("\"passed\": false") && out.contains("\"measure\": \"e-omega\""),
+            "{out}"
+        );
     }
-    let same = spinsat(p, &["compare", "coupled.csv", "coupled.csv"]);
-    assert_eq!(same.status.code(), Some(0), "{}", stderr(&same));
-    assert!(
-        String::from_utf8_lossy(&same.stdout).contains("case `unfold-te0.01`"),
-        "the case is inferred"
-    );
-    let differ = spinsat(
+}
+
+#[test]
+fn cli_compare_refuses_what_it_cannot_judge() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let o = spinsat(
         p,
-        &["compare", "coupled.csv", "paper.csv", "--tolerance", "0.01"],
+        &[
+            "run",
+            "--case",
+            "unfold-te0.01",
+            "--model",
+            "coupled",
+            "--csv",
+            "u.csv",
+        ],
     );
-    assert_eq!(differ.status.code(), Some(1), "{}", stderr(&differ));
-    assert!(stderr(&differ).contains("exceeds the tolerance"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(p.join("u.csv")).unwrap();
+    let cut: Vec<&str> = text.lines().take(100).collect();
+    std::fs::write(p.join("cut.csv"), cut.join("\n") + "\n").unwrap();
     std::fs::write(p.join("junk.csv"), "t,x\n0,1\n").unwrap();
-    let junk = spinsat(p, &["compare", "junk.csv", "coupled.csv"]);
-    assert_eq!(junk.status.code(), Some(2));
-    assert!(
-        stderr(&junk).contains("missing column"),
-        "{}",
-        stderr(&junk)
+    for (args, needle) in [
+        (
+            vec!["compare", "cut.csv", &golden("unfold-te0.01")],
+            "spans",
+        ),
+        (
+            vec!["compare", "u.csv", &golden("expand-te0.01")],
+            "hinge columns",
+        ),
+        (
+            vec![
+                "compare",
+                "u.csv",
+                &golden("unfold-te0.01"),
+                "--case",
+                "unfold-te0.4",
+            ],
+            "does not belong to case `unfold-te0.4`",
+        ),
+        (vec!["compare", "junk.csv", "u.csv"], "missing column"),
+        (
+            vec![
+                "compare",
+                "u.csv",
+                &golden("unfold-te0.01"),
+                "--tolerance",
+                "NaN",
+            ],
+            "--tolerance",
+        ),
+        (
+            vec![
+                "compare",
+                "u.csv",
+                &golden("unfold-te0.01"),
+                "--bar",
+                "pulse-onset=1e-7",
+            ],
+            "does not apply to model unfold",
+        ),
+    ] {
+        let o = spinsat(p, &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn cli_check_finds_the_goldens_from_any_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = spinsat(dir.path(), &["check"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("pass ")).count(),
+        16,
+        "{out}"
     );
+    // A folder without goldens: an error that says how to point at them, nothing written.
+    let o = spinsat(dir.path(), &["check", "--dir", "."]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--dir"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn cli_golden_writes_the_analytic_goldens_where_it_is_told() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = spinsat(dir.path(), &["golden", "--kind", "analytic", "--dir", "g"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = std::fs::read_dir(dir.path().join("g/analytic"))
+        .unwrap()
+        .count();
+    assert_eq!(files, 12);
+    assert!(!dir.path().join("g/reference").exists());
+    let o = spinsat(dir.path(), &["check", "--dir", "g"]);
+    assert_eq!(o.status.code(), Some(2), "no reference goldens there");
+}
+
+#[test]
+fn cli_report_writes_a_deterministic_report_into_out() {
+    // A short fixture (one model-U case of 0.1 s) keeps the reference runs small.
+    let dir = tempfile::tempdir().unwrap();
+    let text = spinsat_scenario::PAPER_FIXTURE_TOML;
+    let head = &text[..text.find("[[case]]").unwrap()];
+    let fixture = format!(
+        "{head}[[case]]\nname = \"short\"\nmodel = \"unfold\"\ninterval_s = 0.01\nend_s = 0.1\noutput_step_s = 1.0e-3\n"
+    );
+    std::fs::write(dir.path().join("short.toml"), fixture).unwrap();
+    let mut bytes = Vec::new();
+    for out in ["r1", "r2"] {
+        let o = spinsat(
+            dir.path(),
+            &["report", "--fixture", "short.toml", "--out", out],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let md = std::fs::read(dir.path().join(out).join("validation.md")).unwrap();
+        assert!(dir.path().join(out).join("figures/short-f_d.svg").exists());
+        bytes.push(md);
+    }
+    assert_eq!(bytes[0], bytes[1], "the same inputs give the same report");
 }

@@ -10,14 +10,14 @@
 //! * **Model columns**: hinge columns (`alpha<k>`) only in a model-U case, and then one
 //!   pair per IPS; IPS states for none or all of the scenario's IPS.
 //! * **Hinge constraint** (model U, IPS states present): every IPS CoM on its hinge,
-//!   r_k = r0 + R0 (P_k + Rx(α_k) c_k) with α_k read from δq_k, within [`STOWED_TOL`] m.
+//!   r_k = r0 + R0 (P_k + Rx(α_k) c_k) with α_k read from δq_k, within [`HINGE_TOL_M`].
 //! * **Release instants** (IPS states or hinge columns present): IPS k stays in its stowed
 //!   pose (within [`STOWED_TOL`]) at every row before t_k = k·te, and leaves it (by more
 //!   than [`DEPARTED_TOL`]) at a row in (t_k, t_k + w], w = max(10 ms, two row spacings).
 //!   The stowed pose is model U's α = α0, or model E's CoM at stowed_radius·e_k with the
 //!   satellite's attitude. A released IPS starts with zero relative velocity, so it departs
-//!   like ½at²: 1e-6 is passed within a fraction of a millisecond in every case of the
-//!   default fixture (hinge: ≈ 0.1 ms at α̈ ≈ 300 rad/s²; sphere: ≈ 0.15 ms at ≈ 80 m/s²).
+//!   like ½at²: 1e-5 is passed within a millisecond in every case of the default fixture
+//!   (hinge: ≈ 0.3 ms at α̈ ≈ 300 rad/s²; sphere: ≈ 0.5 ms at ≈ 80 m/s²).
 
 use nalgebra::{UnitQuaternion, Vector3};
 use spinsat_scenario::{Case, Columns, ModelKind, Sample, Scenario, Trajectory};
@@ -26,10 +26,16 @@ use crate::error::CompareError;
 use crate::kinematics::{attitude_error_rad, hinge_angle_rad, relative, unit};
 use crate::resample::validate;
 
-/// A locked IPS is within this of its stowed pose (m for positions, rad for angles).
-pub const STOWED_TOL: f64 = 1e-7;
+/// A locked IPS is within this of its stowed pose (m for positions, rad for angles). The
+/// models place a locked IPS exactly; a Richardson-extrapolated reference misses by the
+/// square of its error (≈ 1e-8 at the coarsest useful steps).
+pub const STOWED_TOL: f64 = 1e-6;
 /// A released IPS has left its stowed pose when it is farther than this (m or rad).
-pub const DEPARTED_TOL: f64 = 1e-6;
+pub const DEPARTED_TOL: f64 = 1e-5;
+/// A model-U pack's CoM is within this of the point its hinge angle gives, m: the identity
+/// check of a model-U file, not an accuracy bar (an extrapolated reference misses by the
+/// square of its error, ≈ 1e-7 m at 1e-3/1e-4 s steps; a free IPS by centimetres).
+pub const HINGE_TOL_M: f64 = 1e-4;
 
 /// A trajectory to judge, with the name it goes by in messages (a file path, `model`,
 /// `reference`) and the column groups it holds.
@@ -170,7 +176,7 @@ fn hinge_constraint(
             let rho = scenario.unfold_pack_com_m(k, alpha);
             let expected = s.bodies[0].r_m + q0 * rho;
             let gap = (s.bodies[k + 1].r_m - expected).norm();
-            if !(gap <= STOWED_TOL.max(1e-9 * rho.norm())) {
+            if !(gap <= HINGE_TOL_M) {
                 return Err(not_of(
                     subject,
                     case,
