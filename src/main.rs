@@ -172,6 +172,14 @@ struct RunArgs {
     /// Integrate with fixed-step RK4 at this step (s) instead of the adaptive method.
     #[arg(long, value_name = "S")]
     rk4_step_s: Option<f64>,
+    /// Most integration steps before the run is ended with an error (analytic models:
+    /// accepted plus rejected; reference: rapier steps of all runs).
+    #[arg(long, value_name = "N", default_value_t = 100_000_000)]
+    max_steps: u64,
+    /// Wall-clock limit of the run, s: a fixture that makes the integration crawl ends
+    /// with an error naming the time reached and the fastest body, never a hang.
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    timeout: f64,
     /// Reference only: the finer rapier step (s) of the Richardson pair, model U (default
     /// 1e-5) or model E (default 1e-5); the pair's ratio and the other settings keep their
     /// defaults.
@@ -191,10 +199,14 @@ struct ReportArgs {
 }
 
 fn load(fixture: &FixtureArg) -> Result<spinsat_scenario::Scenario> {
-    Ok(match &fixture.fixture {
+    let s = match &fixture.fixture {
         Some(path) => spinsat_scenario::Scenario::from_toml_file(path)?,
         None => spinsat_scenario::Scenario::paper(),
-    })
+    };
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(s)
 }
 
 fn run(args: RunArgs) -> Result<()> {
@@ -206,10 +218,12 @@ fn run(args: RunArgs) -> Result<()> {
         ModelArg::FreeFlight => spinsat_newton_euler::Model::FreeFlight,
         ModelArg::Reference => return run_reference(&scenario, case, &args),
     };
-    let settings = match args.rk4_step_s {
+    let mut settings = match args.rk4_step_s {
         Some(h) => spinsat_newton_euler::Settings::rk4(h),
         None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
     };
+    settings.budget.max_steps = args.max_steps;
+    settings.budget.timeout = Some(timeout(args.timeout)?);
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
     // The rows are formatted and written on a second thread while the integrator runs
@@ -253,6 +267,14 @@ fn run(args: RunArgs) -> Result<()> {
         stats.max_quaternion_drift
     );
     Ok(())
+}
+
+/// `--timeout S` as a duration (positive, finite).
+fn timeout(s: f64) -> Result<std::time::Duration> {
+    if !(s > 0.0 && s.is_finite()) {
+        anyhow::bail!("--timeout must be a positive number of seconds, got {s}");
+    }
+    Ok(std::time::Duration::from_secs_f64(s))
 }
 
 fn run_reference(

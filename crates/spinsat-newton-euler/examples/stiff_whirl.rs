@@ -111,6 +111,7 @@ fn main() {
                     t0_s: 0.0,
                     t_end_s: 0.5,
                     stops_s: &[],
+                    budget: Default::default(),
                 };
                 let st = span
                     .run(&mut sys, &mut y, &mut |_, _, _| {}, &mut End(false))

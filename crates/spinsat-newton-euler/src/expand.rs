@@ -411,6 +411,10 @@ impl HybridSystem for Expand {
         drift
     }
 
+    fn component_body(&self, i: usize) -> String {
+        body_name(i / BODY)
+    }
+
     fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError> {
         for b in 0..=self.n {
             let i = BODY * b;

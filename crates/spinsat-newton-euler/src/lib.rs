@@ -66,6 +66,35 @@ impl Model {
 pub struct Settings {
     /// The integration method and its step or tolerances.
     pub method: Method,
+    /// What one integration may spend before it is ended with an error.
+    pub budget: Budget,
+}
+
+/// What one integration may spend. A valid but pathological fixture (a stop stiffness of
+/// 1e300, a near-singular inertia) makes the step collapse or the work explode; the budget
+/// ends such a run with an error naming the time, the body and the reason instead of a
+/// hang.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    /// Most accepted plus rejected steps.
+    pub max_steps: u64,
+    /// Smallest step the adaptive method may take, relative to max(|t|, 1 s): below it
+    /// the tolerance cannot be met in f64.
+    pub min_step_rel: f64,
+    /// Wall-clock limit, if any.
+    pub timeout: Option<std::time::Duration>,
+}
+
+impl Default for Budget {
+    /// 1e8 steps (minutes of work; the paper's cases take 1e3–1e5), steps down to 1e-14 of
+    /// the time, no wall-clock limit.
+    fn default() -> Budget {
+        Budget {
+            max_steps: 100_000_000,
+            min_step_rel: 1e-14,
+            timeout: None,
+        }
+    }
 }
 
 impl Default for Settings {
@@ -78,6 +107,7 @@ impl Default for Settings {
                 atol: 1e-13,
                 max_step_s: 5e-3,
             },
+            budget: Budget::default(),
         }
     }
 }
@@ -87,6 +117,7 @@ impl Settings {
     pub fn rk4(step_s: f64) -> Settings {
         Settings {
             method: Method::Rk4 { step_s },
+            budget: Budget::default(),
         }
     }
 
@@ -98,6 +129,7 @@ impl Settings {
                 atol,
                 max_step_s: 5e-3,
             },
+            budget: Budget::default(),
         }
     }
 }
@@ -126,12 +158,28 @@ pub enum SimError {
         what: String,
     },
     /// The adaptive step fell below round-off.
-    #[error("t = {t_s} s: the step size fell to {h_s:e} s (the tolerance cannot be met)")]
+    #[error(
+        "t = {t_s} s: the step size fell to {h_s:e} s, where {body} is fastest (the tolerance cannot be met: a stiffness or a rate beyond what the model can integrate)"
+    )]
     StepTooSmall {
         /// Time, s.
         t_s: f64,
         /// Step, s.
         h_s: f64,
+        /// The body whose state the error estimate is largest in.
+        body: String,
+    },
+    /// The integration spent its budget ([`Budget`]).
+    #[error("t = {t_s} s of {end_s} s: {what}; the fastest motion is in {body}")]
+    Budget {
+        /// Time reached, s.
+        t_s: f64,
+        /// End of the horizon, s.
+        end_s: f64,
+        /// Which limit, and the work done.
+        what: String,
+        /// The body whose state the error estimate was largest in at the last step.
+        body: String,
     },
     /// A switching function flips back and forth with (almost) no time between the
     /// flips, or more than [`ode::MAX_EVENTS`] events occur: the mode is inconsistent
@@ -236,6 +284,13 @@ fn check_settings(settings: &Settings) -> Result<(), SimError> {
                 return Err(bad("max_step_s", max_step_s, "must be positive"));
             }
         }
+    }
+    let b = &settings.budget;
+    if b.max_steps == 0 {
+        return Err(bad("max_steps", 0.0, "must be at least 1"));
+    }
+    if !(b.min_step_rel > 0.0 && b.min_step_rel < 1.0) {
+        return Err(bad("min_step_rel", b.min_step_rel, "must lie in (0, 1)"));
     }
     Ok(())
 }

@@ -129,6 +129,7 @@ pub fn run_case<S: Deploy>(
         t0_s: 0.0,
         t_end_s: case.end_s,
         stops_s: releases,
+        budget: settings.budget,
     };
     let stats = span.run(&mut sys, &mut y, &mut release_at, &mut rec)?;
     rec.stream();

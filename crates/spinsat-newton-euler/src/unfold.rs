@@ -298,6 +298,14 @@ impl HybridSystem for Unfold {
     fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError> {
         check_finite(t, y, self.n)
     }
+
+    fn component_body(&self, i: usize) -> String {
+        if i < HINGES {
+            "sat".into()
+        } else {
+            format!("the hinge of ips{}", (i - HINGES) / 2 + 1)
+        }
+    }
 }
 
 fn check_finite(t: f64, y: &[f64], n: usize) -> Result<(), SimError> {

@@ -5,7 +5,7 @@ use super::tableau::{
     Interp, Work, dopri_dense, dopri_step, hermite_dense, initial_step, interpolate, rk4_step,
 };
 use super::{HybridSystem, MAX_EVENTS, Method, Output, Stats};
-use crate::SimError;
+use crate::{Budget, SimError};
 
 /// One integration: the method, the span and the scheduled hard stops.
 ///
@@ -28,7 +28,13 @@ use crate::SimError;
 ///         Ok(())
 ///     }
 /// }
-/// let run = Integration { method: Method::Rk4 { step_s: 0.01 }, t0_s: 0.0, t_end_s: 1.0, stops_s: &[] };
+/// let run = Integration {
+///     method: Method::Rk4 { step_s: 0.01 },
+///     t0_s: 0.0,
+///     t_end_s: 1.0,
+///     stops_s: &[],
+///     budget: Default::default(),
+/// };
 /// let mut y = [1.0];
 /// let mut out = At1(None);
 /// run.run(&mut Decay, &mut y, &mut |_, _, _| {}, &mut out)?;
@@ -45,6 +51,8 @@ pub struct Integration<'a> {
     pub t_end_s: f64,
     /// Scheduled hard stops (sorted): no step straddles one, and `at_stop` is called there.
     pub stops_s: &'a [f64],
+    /// What the integration may spend.
+    pub budget: Budget,
 }
 
 impl Integration<'_> {
@@ -59,7 +67,23 @@ impl Integration<'_> {
         out: &mut O,
     ) -> Result<Stats, SimError> {
         let (t0, t_end) = (self.t0_s, self.t_end_s);
+        if let Method::Rk4 { step_s } = self.method {
+            let needed = ((t_end - t0) / step_s).ceil();
+            if needed > self.budget.max_steps as f64 {
+                return Err(SimError::Budget {
+                    t_s: t0,
+                    end_s: t_end,
+                    what: format!(
+                        "RK4 at {step_s:e} s needs {needed:.3e} steps, more than the budget of {} (max_steps)",
+                        self.budget.max_steps
+                    ),
+                    body: "every body".into(),
+                });
+            }
+        }
         let mut d = Driver::new(sys, out, self.method, t0);
+        d.budget = self.budget;
+        d.end_s = t_end;
 
         // Scheduled stops strictly inside (t0, t_end], then t_end.
         let mut targets: Vec<f64> = self
@@ -117,6 +141,9 @@ struct Driver<'a, S, O> {
     /// both sides of a switch (chattering, Zeno). Bounded, so a bad model fails instead of
     /// looping.
     zero_length_events: usize,
+    budget: Budget,
+    end_s: f64,
+    started: std::time::Instant,
 }
 
 impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
@@ -135,6 +162,9 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
             groot: vec![0.0; m],
             h_adapt: 0.0,
             zero_length_events: 0,
+            budget: Budget::default(),
+            end_s: f64::INFINITY,
+            started: std::time::Instant::now(),
         }
     }
 
@@ -211,6 +241,7 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
     /// Try steps from (t, y) until one is accepted; its end state is in `w.y1`, its
     /// interpolant in `w.cont`. Returns the step and the interpolant's kind.
     fn attempt(&mut self, y: &[f64], remaining: f64) -> Result<(f64, Interp), SimError> {
+        self.spend()?;
         let (t, w) = (self.t, &mut self.w);
         match self.method {
             Method::Rk4 { step_s } => {
@@ -233,6 +264,16 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
                 if remaining - h < 1e-9 * h {
                     h = remaining;
                 }
+                let h_min = self.budget.min_step_rel * t.abs().max(1.0);
+                if !(h >= h_min || h == remaining) {
+                    // The step the method asks for has collapsed (an infinite or absurdly
+                    // large derivative): no progress is possible.
+                    return Err(SimError::StepTooSmall {
+                        t_s: t,
+                        h_s: h,
+                        body: self.sys.component_body(w.worst),
+                    });
+                }
                 loop {
                     let err = dopri_step(self.sys, w, t, y, h, rtol, atol);
                     self.stats.evals += 6;
@@ -251,15 +292,52 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
                         h *= fac.min(1.0);
                     }
                     self.stats.rejected += 1;
-                    if h < 1e-14 * t.abs().max(1.0) {
+                    if h < self.budget.min_step_rel * t.abs().max(1.0) {
                         self.sys.check(t, &w.y1)?;
-                        return Err(SimError::StepTooSmall { t_s: t, h_s: h });
+                        return Err(SimError::StepTooSmall {
+                            t_s: t,
+                            h_s: h,
+                            body: self.sys.component_body(w.worst),
+                        });
+                    }
+                    if (self.stats.steps + self.stats.rejected) as u64 >= self.budget.max_steps {
+                        return Err(self.over_budget("max_steps"));
                     }
                 }
                 dopri_dense(w, y, h);
                 self.f1.copy_from_slice(&w.k[6]);
                 Ok((h, Interp::Dopri))
             }
+        }
+    }
+
+    /// Count a step against the budget: the step count, and every 1024 steps the clock.
+    fn spend(&self) -> Result<(), SimError> {
+        let steps = (self.stats.steps + self.stats.rejected) as u64;
+        if steps >= self.budget.max_steps {
+            return Err(self.over_budget("max_steps"));
+        }
+        if steps % 1024 == 0
+            && let Some(limit) = self.budget.timeout
+            && self.started.elapsed() > limit
+        {
+            return Err(self.over_budget("timeout"));
+        }
+        Ok(())
+    }
+
+    fn over_budget(&self, which: &str) -> SimError {
+        SimError::Budget {
+            t_s: self.t,
+            end_s: self.end_s,
+            what: format!(
+                "the integration spent its budget ({which}): {} steps ({} rejected) in {:.1} s, the last of {:.3e} s",
+                self.stats.steps + self.stats.rejected,
+                self.stats.rejected,
+                self.started.elapsed().as_secs_f64(),
+                self.h_adapt
+            ),
+            body: self.sys.component_body(self.w.worst),
         }
     }
 

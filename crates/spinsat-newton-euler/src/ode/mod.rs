@@ -49,6 +49,10 @@ pub trait HybridSystem {
     }
     /// Check an accepted state: NaN or divergence is an error naming the time and body.
     fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError>;
+    /// The body state component `i` belongs to, for messages (`sat`, `ips2`, …).
+    fn component_body(&self, _i: usize) -> String {
+        "the state".into()
+    }
 }
 
 /// Which method integrates.

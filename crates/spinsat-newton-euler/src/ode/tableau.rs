@@ -55,6 +55,8 @@ pub(super) struct Work {
     pub(super) cont: [Vec<f64>; 5],
     pub(super) g0: Vec<f64>,
     pub(super) g1: Vec<f64>,
+    /// The component with the largest scaled error of the last adaptive step.
+    pub(super) worst: usize,
 }
 
 impl Work {
@@ -67,6 +69,7 @@ impl Work {
             cont: [v(), v(), v(), v(), v()],
             g0: vec![0.0; m],
             g1: vec![0.0; m],
+            worst: 0,
         }
     }
 }
@@ -160,6 +163,7 @@ pub(super) fn dopri_step<S: HybridSystem>(
     let _ = head;
     sys.deriv(t + h, &w.y1, &mut tail[0]);
     let mut err2 = 0.0;
+    let mut worst = (0.0, 0);
     for i in 0..n {
         let e = h
             * (E1 * w.k[0][i]
@@ -169,8 +173,13 @@ pub(super) fn dopri_step<S: HybridSystem>(
                 + E6 * w.k[5][i]
                 + E7 * w.k[6][i]);
         let sc = atol + rtol * y[i].abs().max(w.y1[i].abs());
-        err2 += (e / sc) * (e / sc);
+        let r = (e / sc) * (e / sc);
+        err2 += r;
+        if !(r <= worst.0) {
+            worst = (r, i);
+        }
     }
+    w.worst = worst.1;
     (err2 / n as f64).sqrt()
 }
 

@@ -16,6 +16,8 @@ pub use params::{Case, ExpandParams, IpsSet, IpsShape, ModelKind, Satellite, Unf
 use raw::RawScenario;
 use validate::{syntax_error, validate};
 
+pub use validate::{MAX_END_S, MAX_EVENT_ROWS, MAX_IPS, MAX_ROWS, MIN_STEP_S};
+
 /// The fixture compiled into the binary: paper Table 1 plus the project's defaults and
 /// the paper's four working conditions.
 pub const PAPER_FIXTURE_TOML: &str = include_str!("../../../../fixtures/paper.toml");
@@ -46,6 +48,9 @@ pub struct Scenario {
     pub expand: ExpandParams,
     /// The working conditions, in fixture order.
     pub cases: Vec<Case>,
+    /// What validation let through but a user should hear: an output step that does not
+    /// resolve a case, … (each names the file and the field path).
+    pub warnings: Vec<String>,
 }
 
 impl Scenario {

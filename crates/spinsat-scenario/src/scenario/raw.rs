@@ -44,8 +44,10 @@ pub(super) struct RawUnfold {
     pub(super) pack_thickness_m: f64,
     pub(super) com_lever_m: f64,
     pub(super) stowed_angle_deg: f64,
-    pub(super) stiffness_per_s2: f64,
-    pub(super) damping_per_s: f64,
+    pub(super) stiffness_per_s2: Option<f64>,
+    pub(super) stiffness_n_m_per_rad: Option<f64>,
+    pub(super) damping_per_s: Option<f64>,
+    pub(super) damping_n_m_s_per_rad: Option<f64>,
 }
 
 #[derive(Deserialize)]

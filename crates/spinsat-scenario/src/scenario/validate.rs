@@ -25,9 +25,22 @@ pub(super) fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> Scena
     }
 }
 
+/// A number as a person writes it: plain for ordinary magnitudes, else with an exponent.
+fn num(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Validate a parsed fixture: the scenario, or the first rule it breaks.
 pub(super) fn validate(raw: RawScenario, file: &str) -> Result<Scenario, ScenarioError> {
-    let mut v = Validator { file, error: None };
+    let mut v = Validator {
+        file,
+        error: None,
+        warnings: Vec::new(),
+    };
     let scenario = v.scenario(raw, file);
     match v.error {
         Some(e) => Err(e),
@@ -39,7 +52,19 @@ pub(super) fn validate(raw: RawScenario, file: &str) -> Result<Scenario, Scenari
 struct Validator<'a> {
     file: &'a str,
     error: Option<ScenarioError>,
+    warnings: Vec<String>,
 }
+
+/// Most IPS a scenario may have.
+pub const MAX_IPS: usize = 64;
+/// Longest horizon, s.
+pub const MAX_END_S: f64 = 1e5;
+/// Shortest output or event step, s.
+pub const MIN_STEP_S: f64 = 1e-9;
+/// Most base output rows of a case.
+pub const MAX_ROWS: f64 = 1e9;
+/// Most extra rows after one event.
+pub const MAX_EVENT_ROWS: f64 = 1e6;
 
 impl Validator<'_> {
     fn fail(&mut self, path: impl Into<String>, message: String) {
@@ -71,6 +96,49 @@ impl Validator<'_> {
             self.fail(path, format!("must be ≥ 0, got {x}"));
         }
         x
+    }
+
+    /// `x` within [lo, hi]; `why` says why the bound is there.
+    fn at_most(&mut self, path: &str, x: f64, hi: f64, why: &str) -> f64 {
+        if x.is_finite() && x > hi {
+            self.fail(path, format!("{} is above {}: {why}", num(x), num(hi)));
+        }
+        x
+    }
+
+    fn at_least(&mut self, path: &str, x: f64, lo: f64, why: &str) -> f64 {
+        if x.is_finite() && x < lo {
+            self.fail(path, format!("{} is below {}: {why}", num(x), num(lo)));
+        }
+        x
+    }
+
+    /// Exactly one of two ways of giving a value: `(path, value)` pairs, the second
+    /// converted to the first's unit by `to_first`.
+    fn one_of(
+        &mut self,
+        first: (&str, Option<f64>),
+        second: (&str, Option<f64>),
+        to_first: impl Fn(f64) -> f64,
+    ) -> f64 {
+        match (first.1, second.1) {
+            (Some(a), None) => self.non_negative(first.0, a),
+            (None, Some(b)) => to_first(self.non_negative(second.0, b)),
+            (Some(_), Some(_)) => {
+                self.fail(
+                    second.0,
+                    format!("give either {} or {}, not both", first.0, second.0),
+                );
+                0.0
+            }
+            (None, None) => {
+                self.fail(
+                    first.0,
+                    format!("missing: give {} or {}", first.0, second.0),
+                );
+                0.0
+            }
+        }
     }
 
     fn vector(&mut self, path: &str, x: [f64; 3]) -> Vector3<f64> {
@@ -185,25 +253,69 @@ impl Validator<'_> {
                 "ips.count",
                 format!("at least one IPS is needed, got {}", raw.ips.count),
             );
+        } else if raw.ips.count > MAX_IPS as i64 {
+            self.fail(
+                "ips.count",
+                format!(
+                    "{} is above {MAX_IPS}: every IPS is a rigid body of 13 state columns, and more than {MAX_IPS} evenly spaced packs cannot fit on a satellite that carries the paper's three",
+                    raw.ips.count
+                ),
+            );
         }
         let ips = IpsSet {
-            count: raw.ips.count.max(1) as usize,
+            count: raw.ips.count.clamp(1, MAX_IPS as i64) as usize,
             mass_kg: self.positive("ips.mass_kg", raw.ips.mass_kg),
         };
 
         let u = &raw.unfold;
-        let unfold = UnfoldParams {
+        let pack_width_m = self.positive("unfold.pack_width_m", u.pack_width_m);
+        let com_lever_m = self.positive("unfold.com_lever_m", u.com_lever_m);
+        if com_lever_m.is_finite() && pack_width_m.is_finite() && com_lever_m >= pack_width_m {
+            self.fail(
+                "unfold.com_lever_m",
+                format!(
+                    "{com_lever_m} m puts the CoM outside the pack: the hinge is on the pack's edge, so the lever to its CoM must be shorter than the pack's width along it ({pack_width_m} m; a uniform pack has {} m)",
+                    pack_width_m / 2.0
+                ),
+            );
+        }
+        let stowed_angle_deg = self.finite("unfold.stowed_angle_deg", u.stowed_angle_deg);
+        if stowed_angle_deg.is_finite() && !(stowed_angle_deg > -180.0 && stowed_angle_deg <= 180.0)
+        {
+            self.fail(
+                "unfold.stowed_angle_deg",
+                format!(
+                    "{stowed_angle_deg} is outside (−180, 180]: the hinge angle is measured from the deployed pose, and a turn beyond half a revolution is the same pose as one within it"
+                ),
+            );
+        }
+        let mut unfold = UnfoldParams {
             hinge_radius_m: self.positive("unfold.hinge_radius_m", u.hinge_radius_m),
             pack_length_m: self.positive("unfold.pack_length_m", u.pack_length_m),
-            pack_width_m: self.positive("unfold.pack_width_m", u.pack_width_m),
+            pack_width_m,
             pack_thickness_m: self.positive("unfold.pack_thickness_m", u.pack_thickness_m),
-            com_lever_m: self.positive("unfold.com_lever_m", u.com_lever_m),
-            stowed_angle_rad: self
-                .finite("unfold.stowed_angle_deg", u.stowed_angle_deg)
-                .to_radians(),
-            stiffness_per_s2: self.non_negative("unfold.stiffness_per_s2", u.stiffness_per_s2),
-            damping_per_s: self.non_negative("unfold.damping_per_s", u.damping_per_s),
+            com_lever_m,
+            stowed_angle_rad: stowed_angle_deg.to_radians(),
+            stiffness_per_s2: 0.0,
+            damping_per_s: 0.0,
         };
+        // The hinge law is per unit hinge inertia (paper eq. 8); the physical spring and
+        // damper may be given instead: K = k / I_h, Ξ = c / I_h.
+        let pack = mass::cuboid(
+            ips.mass_kg,
+            Vector3::new(unfold.pack_length_m, pack_width_m, unfold.pack_thickness_m),
+        );
+        let i_h = pack.inertia_kg_m2[(0, 0)] + ips.mass_kg * com_lever_m * com_lever_m;
+        unfold.stiffness_per_s2 = self.one_of(
+            ("unfold.stiffness_per_s2", u.stiffness_per_s2),
+            ("unfold.stiffness_n_m_per_rad", u.stiffness_n_m_per_rad),
+            |k| k / i_h,
+        );
+        unfold.damping_per_s = self.one_of(
+            ("unfold.damping_per_s", u.damping_per_s),
+            ("unfold.damping_n_m_s_per_rad", u.damping_n_m_s_per_rad),
+            |c| c / i_h,
+        );
 
         let e = &raw.expand;
         let k = &e.stiffness;
@@ -240,12 +352,49 @@ impl Validator<'_> {
             stop_damping_n_s_per_m: self
                 .non_negative("expand.stop.damping_n_s_per_m", e.stop.damping_n_s_per_m),
         };
-        if expand.stowed_radius_m - expand.tie_radius_m > expand.tie_length_m {
+        let x = &expand;
+        if x.stowed_radius_m - x.tie_radius_m > x.tie_length_m {
             self.fail(
                 "expand.stowed_radius_m",
                 format!(
                     "the stowed IPS ({} m) would already stretch the tie (from {} m, {} m long)",
-                    expand.stowed_radius_m, expand.tie_radius_m, expand.tie_length_m
+                    x.stowed_radius_m, x.tie_radius_m, x.tie_length_m
+                ),
+            );
+        }
+        if x.tie_radius_m > satellite.radius_m * (1.0 + 1e-12) {
+            self.fail(
+                "expand.tie_radius_m",
+                format!(
+                    "{} m is off the satellite (radius {} m): the tie is attached to the satellite's surface or inside it",
+                    x.tie_radius_m, satellite.radius_m
+                ),
+            );
+        }
+        if x.stowed_radius_m < satellite.radius_m {
+            self.fail(
+                "expand.stowed_radius_m",
+                format!(
+                    "{} m is inside the satellite (radius {} m): the stowed IPS is folded on its surface",
+                    x.stowed_radius_m, satellite.radius_m
+                ),
+            );
+        }
+        if x.tie_length_m < x.sphere_radius_m {
+            self.fail(
+                "expand.tie_length_m",
+                format!(
+                    "{} m is shorter than the sphere's radius ({} m): the taut tie would pull the inflated sphere into the satellite",
+                    x.tie_length_m, x.sphere_radius_m
+                ),
+            );
+        }
+        if x.anchor_radius_m <= x.stowed_radius_m {
+            self.fail(
+                "expand.anchor_radius_m",
+                format!(
+                    "{} m is not beyond the stowed CoM ({} m): the spring must pull the released IPS outward, or it never deploys",
+                    x.anchor_radius_m, x.stowed_radius_m
                 ),
             );
         }
@@ -277,10 +426,47 @@ impl Validator<'_> {
                     ),
                 );
             }
+            self.at_most(
+                &p("end_s"),
+                end_s,
+                MAX_END_S,
+                "the frame N is taken as inertial, and at the ≈ 1e-3 rad/s orbit rate it turns by 100 rad in that time",
+            );
             let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
-            let event_step_s = rc
-                .event_step_s
-                .map(|x| self.positive(&p("event_step_s"), x));
+            self.at_least(
+                &p("output_step_s"),
+                output_step_s,
+                MIN_STEP_S,
+                "time itself is resolved to ≈ 1e-11 s at the longest horizon",
+            );
+            if end_s.is_finite() && output_step_s.is_finite() && output_step_s > 0.0 {
+                let rows = end_s / output_step_s;
+                if rows > MAX_ROWS {
+                    self.fail(
+                        p("output_step_s"),
+                        format!(
+                            "{output_step_s} s gives {rows:.3e} rows over {end_s} s, more than {MAX_ROWS:e} (≈ {:.1} TB of CSV)",
+                            rows * 1400.0 / 1e12
+                        ),
+                    );
+                } else if output_step_s > end_s {
+                    self.fail(
+                        p("output_step_s"),
+                        format!(
+                            "{output_step_s} s is longer than the horizon end_s = {end_s} s: no row after t = 0"
+                        ),
+                    );
+                }
+            }
+            let event_step_s = rc.event_step_s.map(|x| {
+                let x = self.positive(&p("event_step_s"), x);
+                self.at_least(
+                    &p("event_step_s"),
+                    x,
+                    MIN_STEP_S,
+                    "time itself is resolved to ≈ 1e-11 s at the longest horizon",
+                )
+            });
             let event_window_s = match (rc.event_step_s, rc.event_window_s) {
                 (Some(_), Some(w)) => self.positive(&p("event_window_s"), w),
                 (None, Some(w)) => {
@@ -299,6 +485,41 @@ impl Validator<'_> {
                 }
                 (None, None) => 0.0,
             };
+            if let (Some(step), w) = (event_step_s, event_window_s)
+                && step.is_finite()
+                && w.is_finite()
+                && step > 0.0
+            {
+                if w / step > MAX_EVENT_ROWS {
+                    self.fail(
+                        p("event_step_s"),
+                        format!(
+                            "{step} s gives {:.3e} rows in each {w} s window after an event, more than {MAX_EVENT_ROWS:e}",
+                            w / step
+                        ),
+                    );
+                } else if step > w {
+                    self.fail(
+                        p("event_step_s"),
+                        format!("{step} s is longer than its window event_window_s = {w} s"),
+                    );
+                }
+            }
+            // An output step that does not resolve the case is allowed, with a warning.
+            if interval_s > 0.0 && output_step_s > interval_s {
+                self.warnings.push(format!(
+                    "{}: {}: {output_step_s} s is longer than the release interval {interval_s} s: the releases fall between rows",
+                    self.file,
+                    p("output_step_s")
+                ));
+            } else if output_step_s > 0.0 && end_s / output_step_s < 100.0 {
+                self.warnings.push(format!(
+                    "{}: {}: {output_step_s} s gives only {} rows over the {end_s} s horizon: the deployment is not resolved",
+                    self.file,
+                    p("output_step_s"),
+                    (end_s / output_step_s).floor() as u64 + 1
+                ));
+            }
             cases.push(Case {
                 name: rc.name,
                 model: rc.model,
@@ -311,6 +532,7 @@ impl Validator<'_> {
         }
 
         Scenario {
+            warnings: std::mem::take(&mut self.warnings),
             source: file.into(),
             satellite,
             ips,
