@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 mod compare_cmd;
 mod golden_cmd;
+mod preflight;
 mod progress;
 mod show;
 
@@ -224,13 +225,16 @@ fn run(args: RunArgs) -> Result<()> {
     };
     settings.budget.max_steps = args.max_steps;
     settings.budget.timeout = Some(timeout(args.timeout)?);
+    preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
     // The rows are formatted and written on a second thread while the integrator runs
     // (for model U, formatting the CSV is as much work as integrating it); the file
     // appears only when both are done and well.
     let (simulated, written) = std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::channel::<Vec<spinsat_scenario::Sample>>();
+        // Bounded: when the writer falls behind, the integrator waits, and memory stays
+        // bounded whatever the horizon.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<spinsat_scenario::Sample>>(16);
         let writer = scope.spawn(move || {
             for rows in rx {
                 csv.push(&rows)?;
@@ -238,7 +242,7 @@ fn run(args: RunArgs) -> Result<()> {
             Ok::<_, spinsat_scenario::TrajectoryError>(csv)
         });
         // A send fails only once the writer has stopped on an error, reported below.
-        let simulated = spinsat_newton_euler::simulate_streaming(
+        let simulated = spinsat_newton_euler::simulate_to_sink(
             &scenario,
             case,
             model,
@@ -251,14 +255,14 @@ fn run(args: RunArgs) -> Result<()> {
         let written = writer.join().expect("the CSV writer does not panic");
         (simulated, written)
     });
-    let (traj, stats) =
+    let (rows, stats) =
         simulated.with_context(|| format!("{} model, case `{}`", model.as_str(), case.name))?;
     written.and_then(|csv| csv.finish()).with_context(writing)?;
     eprintln!(
         "{} {}: {} rows to {} ({} steps, {} rejected, {} derivative evaluations, {} events, max ||q|-1| {:.1e})",
         case.name,
         model.as_str(),
-        traj.samples.len(),
+        rows,
         args.csv.display(),
         stats.steps,
         stats.rejected,
@@ -282,6 +286,9 @@ fn run_reference(
     case: &spinsat_scenario::Case,
     args: &RunArgs,
 ) -> Result<()> {
+    preflight::check_disk(scenario, case, &args.csv, 1.0)?;
+    // The reference holds its runs (a Richardson pair and the result) in memory.
+    preflight::check_memory(scenario, std::slice::from_ref(case), 3.0)?;
     let mut settings = spinsat_rapier::ReferenceSettings::default();
     if let Some(dt) = args.ref_dt {
         match case.model {
@@ -314,6 +321,9 @@ fn report(args: ReportArgs) -> Result<()> {
         Some(p) => p.display().to_string(),
         None => "embedded fixtures/paper.toml".to_string(),
     };
+    // Every case's coupled, paper, free-flight and reference runs (and the pair behind
+    // the reference) are held at once.
+    preflight::check_memory(&s, &s.cases, 6.0)?;
     let start = std::time::Instant::now();
     let multi = indicatif::MultiProgress::new();
     let bars: Vec<_> = s
@@ -349,6 +359,7 @@ fn report(args: ReportArgs) -> Result<()> {
 
 fn golden(args: GoldenArgs) -> Result<()> {
     let s = load(&args.fixture)?;
+    preflight::check_memory(&s, &s.cases, 3.0)?;
     if matches!(args.kind, GoldenKind::Analytic | GoldenKind::All) {
         golden_cmd::write_analytic(&s, &golden_dir(&args.dir))?;
     }

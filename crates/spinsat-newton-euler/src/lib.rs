@@ -243,6 +243,29 @@ pub fn simulate_streaming(
     settings: &Settings,
     sink: &mut dyn FnMut(&[Sample]),
 ) -> Result<(Trajectory, Stats), SimError> {
+    run(scenario, case, model, settings, true, sink).map(|(t, _, s)| (t, s))
+}
+
+/// As [`simulate_streaming`], without keeping the samples: memory stays bounded whatever
+/// the horizon. Returns the number of rows handed to `sink` and the work.
+pub fn simulate_to_sink(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+    sink: &mut dyn FnMut(&[Sample]),
+) -> Result<(usize, Stats), SimError> {
+    run(scenario, case, model, settings, false, sink).map(|(_, n, s)| (n, s))
+}
+
+fn run(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+    keep: bool,
+    sink: &mut dyn FnMut(&[Sample]),
+) -> Result<(Trajectory, usize, Stats), SimError> {
     check_settings(settings)?;
     let releases: Vec<f64> = match model {
         Model::FreeFlight => Vec::new(),
@@ -252,11 +275,11 @@ pub fn simulate_streaming(
     match case.model {
         ModelKind::Unfold => {
             let sys = unfold::Unfold::new(scenario, paper);
-            record::run_case(sys, scenario, case, &releases, settings, sink)
+            record::run_case(sys, scenario, case, &releases, settings, keep, sink)
         }
         ModelKind::Expand => {
             let sys = expand::Expand::new(scenario, paper);
-            record::run_case(sys, scenario, case, &releases, settings, sink)
+            record::run_case(sys, scenario, case, &releases, settings, keep, sink)
         }
     }
 }

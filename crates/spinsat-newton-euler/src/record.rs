@@ -27,71 +27,148 @@ pub trait Deploy: HybridSystem + Sampler {
     fn release(&mut self, k: usize, y: &mut [f64]);
 }
 
-/// Collects samples at the case's output instants.
+/// The requested output instants: the case's base grid i·h (generated as it is served, so
+/// a long horizon costs no memory), plus extra instants (releases, rows after events) kept
+/// sorted. An extra instant within round-off of one already there is the same instant (the
+/// base grid's wins).
+struct Grid {
+    step_s: f64,
+    /// Last index of the base grid.
+    n: usize,
+    /// The end of the horizon as an extra base row, when it is off the grid.
+    end_row_s: Option<f64>,
+    end_s: f64,
+    /// Next base index to serve.
+    i: usize,
+    /// Extra instants, sorted, strictly increasing.
+    extra: Vec<f64>,
+    /// Next extra instant to serve.
+    j: usize,
+}
+
+impl Grid {
+    fn new(case: &Case) -> Grid {
+        // The same instants as `Case::base_output_times_s`.
+        let n = (case.end_s / case.output_step_s * (1.0 + 1e-12)).floor() as usize;
+        let last = n as f64 * case.output_step_s;
+        Grid {
+            step_s: case.output_step_s,
+            n,
+            end_row_s: (case.end_s - last > 1e-9 * case.output_step_s).then_some(case.end_s),
+            end_s: case.end_s,
+            i: 0,
+            extra: Vec::new(),
+            j: 0,
+        }
+    }
+
+    fn base(&self, i: usize) -> Option<f64> {
+        if i <= self.n {
+            Some(i as f64 * self.step_s)
+        } else if i == self.n + 1 {
+            self.end_row_s
+        } else {
+            None
+        }
+    }
+
+    fn next(&self) -> Option<f64> {
+        match (self.base(self.i), self.extra.get(self.j).copied()) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The next instant has been served.
+    fn advance(&mut self) {
+        match (self.base(self.i), self.extra.get(self.j).copied()) {
+            (Some(a), Some(b)) if b < a => self.j += 1,
+            (Some(_), _) => self.i += 1,
+            (None, Some(_)) => self.j += 1,
+            (None, None) => {}
+        }
+    }
+
+    fn insert(&mut self, t: f64) {
+        if t > self.end_s * (1.0 + 1e-15) {
+            return;
+        }
+        let eps = 1e-12 * t.abs().max(1.0);
+        let k = (t / self.step_s).floor().max(0.0) as usize;
+        let near_base = [k.saturating_sub(1), k, k + 1, k + 2, self.n + 1]
+            .iter()
+            .filter_map(|&i| self.base(i))
+            .any(|b| (b - t).abs() <= eps);
+        if near_base {
+            return;
+        }
+        let pos = self.extra.partition_point(|&x| x < t - eps);
+        let near_extra = (pos < self.extra.len() && (self.extra[pos] - t).abs() <= eps)
+            || (pos > 0 && (self.extra[pos - 1] - t).abs() <= eps);
+        if !near_extra {
+            self.extra.insert(pos, t);
+        }
+    }
+}
+
+/// Collects samples at the case's output instants and streams them to the sink.
 pub struct Recorder<'a, 's> {
     case: &'a Case,
     sink: Sink<'s>,
-    /// Samples already handed to the sink.
-    streamed: usize,
-    /// Pending instants, sorted, strictly increasing.
-    pending: Vec<f64>,
-    next: usize,
-    /// The samples recorded so far.
+    grid: Grid,
+    /// Samples recorded and not yet handed to the sink.
+    block: Vec<Sample>,
+    /// Whether every sample is also kept (in `trajectory`).
+    keep: bool,
+    /// Samples recorded so far.
+    pub rows: usize,
+    /// The samples, when kept.
     pub trajectory: Trajectory,
 }
 
 impl<'a, 's> Recorder<'a, 's> {
-    /// Output at the case's base grid and at the `releases`.
-    pub fn new(case: &'a Case, releases: &[f64], sink: Sink<'s>) -> Recorder<'a, 's> {
+    /// Output at the case's base grid and at the `releases`; every sample is kept as well
+    /// as streamed when `keep` is set.
+    pub fn new(case: &'a Case, releases: &[f64], keep: bool, sink: Sink<'s>) -> Recorder<'a, 's> {
         let mut r = Recorder {
             case,
             sink,
-            streamed: 0,
-            pending: case.base_output_times_s(),
-            next: 0,
+            grid: Grid::new(case),
+            block: Vec::with_capacity(STREAM_BLOCK),
+            keep,
+            rows: 0,
             trajectory: Trajectory::default(),
         };
         for &t in releases {
-            r.insert(t);
+            r.grid.insert(t);
         }
         r
     }
 
-    fn insert(&mut self, t: f64) {
-        if t > self.case.end_s * (1.0 + 1e-15) {
-            return;
-        }
-        let eps = 1e-12 * t.abs().max(1.0);
-        let pos = self.pending[self.next..].partition_point(|&x| x < t - eps) + self.next;
-        if pos < self.pending.len() && (self.pending[pos] - t).abs() <= eps {
-            return;
-        }
-        if pos > 0 && pos <= self.pending.len() && (self.pending[pos - 1] - t).abs() <= eps {
-            return;
-        }
-        self.pending.insert(pos, t);
-    }
-
     /// Hand the samples not yet streamed to the sink.
     fn stream(&mut self) {
-        let rows = &self.trajectory.samples[self.streamed..];
-        if !rows.is_empty() {
-            (self.sink)(rows);
-            self.streamed = self.trajectory.samples.len();
+        if !self.block.is_empty() {
+            (self.sink)(&self.block);
+            if self.keep {
+                self.trajectory.samples.append(&mut self.block);
+            } else {
+                self.block.clear();
+            }
         }
     }
 }
 
 impl<S: Sampler> Output<S> for Recorder<'_, '_> {
     fn next_time(&self) -> Option<f64> {
-        self.pending.get(self.next).copied()
+        self.grid.next()
     }
 
     fn record(&mut self, sys: &mut S, t: f64, y: &[f64]) -> Result<(), SimError> {
         let s = sys.sample(t, y)?;
-        self.trajectory.samples.push(s);
-        self.next += 1;
-        if self.trajectory.samples.len() - self.streamed >= STREAM_BLOCK {
+        self.block.push(s);
+        self.rows += 1;
+        self.grid.advance();
+        if self.block.len() >= STREAM_BLOCK {
             self.stream();
         }
         Ok(())
@@ -99,24 +176,27 @@ impl<S: Sampler> Output<S> for Recorder<'_, '_> {
 
     fn on_event(&mut self, t: f64) {
         for te in self.case.event_output_times_s(t) {
-            self.insert(te);
+            self.grid.insert(te);
         }
     }
 }
 
 /// Integrate `sys` over `case` from its initial state, releasing IPS k at `releases[k]`
 /// (several IPS released at the same instant are all released at that stop), and record
-/// the case's output grid, streaming it to `sink` as it grows.
+/// the case's output grid, streaming it to `sink` as it grows; the samples are also
+/// returned when `keep` is set (else the trajectory is empty and memory stays bounded
+/// whatever the horizon). Returns the trajectory, the number of rows and the work.
 pub fn run_case<S: Deploy>(
     mut sys: S,
     scenario: &Scenario,
     case: &Case,
     releases: &[f64],
     settings: &Settings,
+    keep: bool,
     sink: Sink<'_>,
-) -> Result<(Trajectory, Stats), SimError> {
+) -> Result<(Trajectory, usize, Stats), SimError> {
     let mut y = sys.initial_state(scenario);
-    let mut rec = Recorder::new(case, releases, sink);
+    let mut rec = Recorder::new(case, releases, keep, sink);
     let mut release_at = |sys: &mut S, t: f64, y: &mut [f64]| {
         for (k, &tk) in releases.iter().enumerate() {
             if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
@@ -133,5 +213,5 @@ pub fn run_case<S: Deploy>(
     };
     let stats = span.run(&mut sys, &mut y, &mut release_at, &mut rec)?;
     rec.stream();
-    Ok((rec.trajectory, stats))
+    Ok((rec.trajectory, rec.rows, stats))
 }
