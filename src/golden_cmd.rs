@@ -18,6 +18,19 @@ pub fn golden_settings() -> Settings {
     Settings::adaptive(1e-13, 1e-14)
 }
 
+/// The file that marks a folder as spinsat goldens.
+pub const GOLDEN_MARKER: &str = ".spinsat-golden";
+
+/// Refuse a `dir` that holds anything but goldens, and mark it as a golden folder.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    spinsat::pipeline::check_output_dir(dir, GOLDEN_MARKER, "goldens", "--dir")?;
+    spinsat_scenario::io::write_atomic(
+        &dir.join(GOLDEN_MARKER),
+        b"This folder holds spinsat golden trajectories: `spinsat golden` rewrites them.\n",
+    )
+    .with_context(|| format!("marking {}", dir.display()))
+}
+
 /// Write the analytic goldens of every case and model.
 pub fn write_analytic(s: &Scenario, dir: &Path) -> Result<()> {
     for case in &s.cases {

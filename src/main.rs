@@ -360,6 +360,7 @@ fn report(args: ReportArgs) -> Result<()> {
 fn golden(args: GoldenArgs) -> Result<()> {
     let s = load(&args.fixture)?;
     preflight::check_memory(&s, &s.cases, 3.0)?;
+    golden_cmd::prepare_dir(&golden_dir(&args.dir))?;
     if matches!(args.kind, GoldenKind::Analytic | GoldenKind::All) {
         golden_cmd::write_analytic(&s, &golden_dir(&args.dir))?;
     }
@@ -424,6 +425,13 @@ const EXIT_ERROR: u8 = 2;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C, SIGTERM, SIGHUP: remove the temporaries (waiting for an output being put in
+    // place), so every output is the previous one or the complete new one.
+    let _ = ctrlc::set_handler(|| {
+        spinsat_scenario::io::remove_temporaries();
+        eprintln!("interrupted: nothing was written; earlier outputs are intact");
+        std::process::exit(i32::from(EXIT_ERROR));
+    });
     let result: Result<bool> = match cli.command {
         Command::Compare(args) => load(&args.fixture).and_then(|s| {
             let req = compare_cmd::Request {

@@ -240,13 +240,48 @@ pub fn report_files(
             .collect(),
         fixture_label: fixture_label.into(),
     };
-    Ok(spinsat_report::render(&input)?)
+    let mut files = spinsat_report::render(&input)?;
+    files.push(ReportFile {
+        path: REPORT_MARKER.into(),
+        bytes: b"This folder is a spinsat validation report: `spinsat report --out` replaces it whole.\n"
+            .to_vec(),
+    });
+    Ok(files)
+}
+
+/// The file that marks a folder as a spinsat report, written with every report.
+pub const REPORT_MARKER: &str = ".spinsat-report";
+
+/// Whether `dir` may receive output marked by `marker`: it does not exist, is empty, or
+/// holds that marker (a previous output of the same command). Anything else may be a
+/// user's own folder, which spinsat never replaces.
+pub fn check_output_dir(dir: &Path, marker: &str, what: &str, option: &str) -> Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() {
+        anyhow::bail!("{} is a file, not a folder for {what}", dir.display());
+    }
+    let empty = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .next()
+        .is_none();
+    if !empty && !dir.join(marker).exists() {
+        anyhow::bail!(
+            "{} holds files that spinsat did not write (no {marker} marker in it): {what} goes only into a new or empty folder or over a previous one; give another {option}, or empty this folder yourself",
+            dir.display()
+        );
+    }
+    Ok(())
 }
 
 /// Write the report into `dir` so that an interrupted run leaves the previous report
 /// intact: everything goes into a fresh sibling directory first, which then replaces
-/// `dir` by two renames.
+/// `dir` by two renames (an interruption waits for them: see
+/// `spinsat_scenario::io::commit`). A `dir` that holds anything but a previous report is
+/// refused ([`check_output_dir`]).
 pub fn write_report(dir: &Path, files: &[ReportFile]) -> Result<()> {
+    check_output_dir(dir, REPORT_MARKER, "a report", "--out")?;
     let parent = match dir.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => std::path::PathBuf::from("."),
@@ -258,6 +293,7 @@ pub fn write_report(dir: &Path, files: &[ReportFile]) -> Result<()> {
     let staging = tempfile::Builder::new()
         .prefix(&format!(".{name}.new-"))
         .tempdir_in(&parent)?;
+    spinsat_scenario::io::register_temporary(staging.path());
     for f in files {
         let path = staging.path().join(&f.path);
         if let Some(p) = path.parent() {
@@ -272,14 +308,16 @@ pub fn write_report(dir: &Path, files: &[ReportFile]) -> Result<()> {
         std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(0o755))?;
     }
     let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    if dir.exists() {
-        std::fs::rename(dir, &old)
-            .with_context(|| format!("moving the old {} aside", dir.display()))?;
-    }
-    std::fs::rename(&staged, dir)
-        .with_context(|| format!("moving the new report into {}", dir.display()))?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old)?;
-    }
-    Ok(())
+    spinsat_scenario::io::commit(&[&staged], || -> Result<()> {
+        if dir.exists() {
+            std::fs::rename(dir, &old)
+                .with_context(|| format!("moving the old {} aside", dir.display()))?;
+        }
+        std::fs::rename(&staged, dir)
+            .with_context(|| format!("moving the new report into {}", dir.display()))?;
+        if old.exists() {
+            std::fs::remove_dir_all(&old)?;
+        }
+        Ok(())
+    })
 }

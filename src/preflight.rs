@@ -37,7 +37,11 @@ pub fn estimate(s: &Scenario, case: &Case) -> Estimate {
         ModelKind::Expand => n * 5.0,
     };
     let rows = case.end_s / case.output_step_s + 1.0 + bursts * burst;
-    let hinges = if case.model == ModelKind::Unfold { 2.0 * n } else { 0.0 };
+    let hinges = if case.model == ModelKind::Unfold {
+        2.0 * n
+    } else {
+        0.0
+    };
     let columns = 1.0 + 13.0 * (n + 1.0) + hinges + 7.0;
     Estimate {
         rows,
@@ -58,7 +62,11 @@ fn human(bytes: f64) -> String {
 }
 
 fn case_path(s: &Scenario, case: &Case) -> String {
-    let i = s.cases.iter().position(|c| c.name == case.name).unwrap_or(0);
+    let i = s
+        .cases
+        .iter()
+        .position(|c| c.name == case.name)
+        .unwrap_or(0);
     format!("case[{i}] (`{}`)", case.name)
 }
 
@@ -70,7 +78,11 @@ fn free_space(target: &Path) -> Option<u64> {
         target.parent()
     };
     while let Some(d) = dir {
-        let d = if d.as_os_str().is_empty() { Path::new(".") } else { d };
+        let d = if d.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            d
+        };
         if d.exists() {
             return fs4::available_space(d).ok();
         }
@@ -112,15 +124,14 @@ pub fn check_memory(s: &Scenario, cases: &[Case], copies: f64) -> Result<()> {
     let Some(avail) = available_memory() else {
         return Ok(());
     };
-    let total: f64 = cases.iter().map(|c| estimate(s, c).memory_bytes * copies).sum();
+    let total: f64 = cases
+        .iter()
+        .map(|c| estimate(s, c).memory_bytes * copies)
+        .sum();
     if total > 0.8 * avail {
         let worst = cases
             .iter()
-            .max_by(|a, b| {
-                estimate(s, a)
-                    .rows
-                    .total_cmp(&estimate(s, b).rows)
-            })
+            .max_by(|a, b| estimate(s, a).rows.total_cmp(&estimate(s, b).rows))
             .unwrap_or(&cases[0]);
         let e = estimate(s, worst);
         bail!(

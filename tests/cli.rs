@@ -366,3 +366,122 @@ fn cli_report_writes_a_deterministic_report_into_out() {
     }
     assert_eq!(bytes[0], bytes[1], "the same inputs give the same report");
 }
+
+/// Start `spinsat` on `args` in `dir`, wait until `ready` holds (up to 20 s), send it
+/// SIGTERM, and return its exit status.
+fn interrupt(dir: &Path, args: &[&str], ready: impl Fn() -> bool) -> Option<i32> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spinsat"))
+        .args(args)
+        .current_dir(dir)
+        .env("CI", "true")
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the spinsat binary runs");
+    let start = std::time::Instant::now();
+    while !ready() && start.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success());
+    child.wait().expect("the child ends").code()
+}
+
+fn temporaries(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.contains(".spinsat-") && name.ends_with(".tmp")
+                || name.contains(".new-")
+                || name.contains(".old-")
+            {
+                out.push(name.clone());
+            }
+            if e.path().is_dir() {
+                stack.push(e.path());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn cli_an_interrupted_run_leaves_the_previous_output_and_no_temporary() {
+    // A 1000 s horizon: the streamed CSV grows for seconds, so the signal lands mid-write.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let text = spinsat_scenario::PAPER_FIXTURE_TOML.replacen("end_s = 2.0", "end_s = 1000.0", 1);
+    std::fs::write(p.join("long.toml"), text).unwrap();
+    std::fs::write(p.join("out.csv"), "previous\n").unwrap();
+    let writing = || {
+        std::fs::read_dir(p)
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+    };
+    let code = interrupt(
+        p,
+        &[
+            "run",
+            "--case",
+            "unfold-te0.01",
+            "--model",
+            "coupled",
+            "--csv",
+            "out.csv",
+            "--fixture",
+            "long.toml",
+        ],
+        writing,
+    );
+    assert_eq!(code, Some(2));
+    assert_eq!(
+        std::fs::read_to_string(p.join("out.csv")).unwrap(),
+        "previous\n"
+    );
+    assert!(temporaries(p).is_empty(), "{:?}", temporaries(p));
+}
+
+#[test]
+fn cli_an_interrupted_report_leaves_the_previous_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::create_dir(p.join("rep")).unwrap();
+    std::fs::write(p.join("rep/.spinsat-report"), "marker\n").unwrap();
+    std::fs::write(p.join("rep/validation.md"), "previous\n").unwrap();
+    let started = std::time::Instant::now();
+    let code = interrupt(p, &["report", "--out", "rep"], || {
+        started.elapsed().as_millis() > 1500
+    });
+    assert_eq!(code, Some(2));
+    assert_eq!(
+        std::fs::read_to_string(p.join("rep/validation.md")).unwrap(),
+        "previous\n"
+    );
+    assert!(temporaries(p).is_empty(), "{:?}", temporaries(p));
+}
+
+#[test]
+fn cli_report_and_golden_never_replace_a_folder_they_did_not_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    std::fs::create_dir(p.join("mine")).unwrap();
+    std::fs::write(p.join("mine/thesis.tex"), "precious\n").unwrap();
+    for args in [
+        &["report", "--out", "mine"][..],
+        &["golden", "--kind", "analytic", "--dir", "mine"],
+    ] {
+        let o = spinsat(p, args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("did not write"), "{}", stderr(&o));
+        assert_eq!(
+            std::fs::read_to_string(p.join("mine/thesis.tex")).unwrap(),
+            "precious\n"
+        );
+        assert_eq!(std::fs::read_dir(p.join("mine")).unwrap().count(), 1);
+    }
+}
