@@ -9,9 +9,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 mod compare_cmd;
 mod golden_cmd;
-mod preflight;
 mod progress;
-mod show;
 
 /// Verification harness for the dynamics of a spinning satellite deploying inflatable
 /// protective structures (Shang et al., Aerospace 10 (2023) 971): analytic Newton–Euler
@@ -225,7 +223,7 @@ fn run(args: RunArgs) -> Result<()> {
     };
     settings.budget.max_steps = args.max_steps;
     settings.budget.timeout = Some(timeout(args.timeout)?);
-    preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
+    spinsat::preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
     // The rows are formatted and written on a second thread while the integrator runs
@@ -286,9 +284,9 @@ fn run_reference(
     case: &spinsat_scenario::Case,
     args: &RunArgs,
 ) -> Result<()> {
-    preflight::check_disk(scenario, case, &args.csv, 1.0)?;
+    spinsat::preflight::check_disk(scenario, case, &args.csv, 1.0)?;
     // The reference holds its runs (a Richardson pair and the result) in memory.
-    preflight::check_memory(scenario, std::slice::from_ref(case), 3.0)?;
+    spinsat::preflight::check_memory(scenario, std::slice::from_ref(case), 3.0)?;
     let mut settings = spinsat_rapier::ReferenceSettings::default();
     if let Some(dt) = args.ref_dt {
         match case.model {
@@ -323,7 +321,7 @@ fn report(args: ReportArgs) -> Result<()> {
     };
     // Every case's coupled, paper, free-flight and reference runs (and the pair behind
     // the reference) are held at once.
-    preflight::check_memory(&s, &s.cases, 6.0)?;
+    spinsat::preflight::check_memory(&s, &s.cases, 6.0)?;
     let start = std::time::Instant::now();
     let multi = indicatif::MultiProgress::new();
     let bars: Vec<_> = s
@@ -359,7 +357,7 @@ fn report(args: ReportArgs) -> Result<()> {
 
 fn golden(args: GoldenArgs) -> Result<()> {
     let s = load(&args.fixture)?;
-    preflight::check_memory(&s, &s.cases, 3.0)?;
+    spinsat::preflight::check_memory(&s, &s.cases, 3.0)?;
     golden_cmd::prepare_dir(&golden_dir(&args.dir))?;
     if matches!(args.kind, GoldenKind::Analytic | GoldenKind::All) {
         golden_cmd::write_analytic(&s, &golden_dir(&args.dir))?;
@@ -466,7 +464,7 @@ fn main() -> ExitCode {
             }
         }),
         Command::Scenario(ScenarioCommand::Show(f)) => load(&f)
-            .map(|s| print!("{}", show::render(&s)))
+            .map(|s| print!("{}", spinsat::show::render(&s)))
             .map(|()| true),
         Command::Run(args) => run(args).map(|()| true),
         Command::Report(args) => report(args).map(|()| true),

@@ -50,7 +50,8 @@ pub fn estimate(s: &Scenario, case: &Case) -> Estimate {
     }
 }
 
-fn human(bytes: f64) -> String {
+/// Bytes as kB, MB, GB, ….
+pub fn human(bytes: f64) -> String {
     let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
     let mut x = bytes;
     let mut u = 0;
@@ -97,6 +98,22 @@ fn available_memory() -> Option<f64> {
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024.0)
+}
+
+/// Refuse `case` if its CSV would be larger than `max_bytes`.
+pub fn check_size(s: &Scenario, case: &Case, max_bytes: f64) -> Result<()> {
+    let e = estimate(s, case);
+    if e.csv_bytes > max_bytes {
+        bail!(
+            "{}: output_step_s = {} s gives ≈ {:.3e} rows (≈ {} of CSV), more than the {} allowed",
+            case_path(s, case),
+            case.output_step_s,
+            e.rows,
+            human(e.csv_bytes),
+            human(max_bytes)
+        );
+    }
+    Ok(())
 }
 
 /// Refuse `case` if its CSV would not fit on the disk of `target`.

@@ -19,6 +19,7 @@ fn mat(j: &Matrix3<f64>) -> String {
 }
 
 /// Render the scenario report.
+/// The text of `spinsat scenario show`.
 pub fn render(s: &Scenario) -> String {
     let mut o = String::new();
     let sat = &s.satellite;

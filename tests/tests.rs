@@ -3,6 +3,7 @@
 
 mod audit;
 mod cli;
+mod fuzz;
 mod golden;
 mod reference;
 mod verdict;

@@ -176,7 +176,7 @@ fn hinge_constraint(
             let rho = scenario.unfold_pack_com_m(k, alpha);
             let expected = s.bodies[0].r_m + q0 * rho;
             let gap = (s.bodies[k + 1].r_m - expected).norm();
-            if !(gap <= HINGE_TOL_M) {
+            if gap.is_nan() || gap > HINGE_TOL_M {
                 return Err(not_of(
                     subject,
                     case,

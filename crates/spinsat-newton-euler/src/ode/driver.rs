@@ -317,7 +317,7 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
         if steps >= self.budget.max_steps {
             return Err(self.over_budget("max_steps"));
         }
-        if steps % 1024 == 0
+        if steps.is_multiple_of(1024)
             && let Some(limit) = self.budget.timeout
             && self.started.elapsed() > limit
         {

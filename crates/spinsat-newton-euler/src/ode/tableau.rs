@@ -175,7 +175,8 @@ pub(super) fn dopri_step<S: HybridSystem>(
         let sc = atol + rtol * y[i].abs().max(w.y1[i].abs());
         let r = (e / sc) * (e / sc);
         err2 += r;
-        if !(r <= worst.0) {
+        // A NaN error is the worst of all.
+        if r.is_nan() || r > worst.0 {
             worst = (r, i);
         }
     }

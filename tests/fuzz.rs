@@ -1,0 +1,35 @@
+//! The fuzzing harness (`spinsat::fuzz`) in the gate: a few thousand mutated fixtures and
+//! damaged trajectory CSVs with a fixed seed. Every outcome must be a result or an error
+//! with a message — no panic, no hang (each sampled run is bounded by the integration
+//! budget), no half-written file or leftover temporary. `cargo run --release --example
+//! fuzz -- --cases 1000000` runs the same at scale.
+
+use spinsat::fuzz::{Plan, Tally, fuzz_csvs, fuzz_fixtures};
+
+#[test]
+fn fuzz_every_input_ends_in_a_result_or_a_clear_error() {
+    let plan = Plan {
+        analytic_runs: 40,
+        reference_runs: 4,
+        csv_judged: 40,
+        ..Plan::new(7, 3000)
+    };
+    let mut tally = Tally::default();
+    fuzz_fixtures(&plan, &mut tally, &|_| {});
+    fuzz_csvs(&plan, &mut tally, &|_| {});
+    println!("{}", tally.render());
+    assert_eq!(tally.defect_count(), 0, "{:#?}", tally.defects);
+    // The harness reaches every stage: validation refuses and accepts, models run and are
+    // ended by the budget, the reader refuses and the verdict judges.
+    let has = |prefix: &str| tally.counts.keys().any(|k| k.starts_with(prefix));
+    for stage in [
+        "fixture rejected",
+        "fixture accepted",
+        "ran: coupled",
+        "ran: reference",
+        "CSV rejected",
+        "CSV judged: pass",
+    ] {
+        assert!(has(stage), "no `{stage}` outcome:\n{}", tally.render());
+    }
+}
