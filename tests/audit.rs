@@ -8,7 +8,7 @@
 
 use std::collections::BTreeMap;
 
-use spinsat_compare::{Audit, audit};
+use spinsat_compare::{Audit, analytic_tolerances, audit};
 use spinsat_newton_euler::{Model, Settings, simulate};
 use spinsat_scenario::Scenario;
 
@@ -49,21 +49,13 @@ fn conservation_audit_of_every_model_and_case() {
             let what = format!("{} {}", case.name, model.as_str());
             match model {
                 Model::Coupled | Model::FreeFlight => {
-                    assert!(
-                        a.angular_momentum_drift_rel() <= 1e-10,
-                        "{what}: |ΔH|/|H0| = {:e}",
-                        a.angular_momentum_drift_rel()
-                    );
-                    assert!(
-                        a.momentum_drift_rel() <= 1e-10,
-                        "{what}: |ΔP| rel = {:e}",
-                        a.momentum_drift_rel()
-                    );
-                    assert!(
-                        a.energy_rise_rel() <= 1e-10,
-                        "{what}: energy rise {:e} E0",
-                        a.energy_rise_rel()
-                    );
+                    // The analytic bars (spinsat_compare::analytic_tolerances: ΔP ≤ 1e-11,
+                    // ΔH ≤ 1e-12, energy rise ≤ 1e-12, ||q| − 1| ≤ 1e-12), each with its
+                    // measured value in the message.
+                    for t in analytic_tolerances() {
+                        let v = t.check(&a);
+                        assert!(v.pass, "{what}: {v}");
+                    }
                     assert!(
                         a.spring_mismatch_rel() <= 1e-10,
                         "{what}: e_spring disagrees with the states: {:e}",

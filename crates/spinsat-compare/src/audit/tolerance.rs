@@ -204,13 +204,16 @@ impl fmt::Display for Verdict {
 }
 
 /// Tolerances of the analytic models (coupled, paper form, free flight):
-/// |ΔP| ≤ 1e-10 of Σ m_i max|v_i|, |ΔH|/|H(0)| ≤ 1e-10, largest energy rise ≤ 1e-10·E(0),
-/// ||q| − 1| ≤ 1e-12.
+/// |ΔP| ≤ 1e-11 of Σ m_i max|v_i|, |ΔH|/|H(0)| ≤ 1e-12, largest energy rise ≤ 1e-12·E(0),
+/// ||q| − 1| ≤ 1e-12. About ten times the round-off the coupled models and free flight
+/// reach at their default settings on the default fixture (largest ΔP 8e-13, ΔH 9e-14,
+/// energy rise 7e-16): a relative error of 1e-6 in one Dormand–Prince weight already
+/// breaks them 15× (ΔP 1.5e-10) and 80× (ΔH 7.9e-11).
 pub fn analytic_tolerances() -> Vec<Tolerance> {
     vec![
-        Tolerance::momentum(1e-10),
-        Tolerance::angular_momentum(1e-10),
-        Tolerance::energy_rise(1e-10),
+        Tolerance::momentum(1e-11),
+        Tolerance::angular_momentum(1e-12),
+        Tolerance::energy_rise(1e-12),
         Tolerance::quaternion_norm(1e-12),
     ]
 }
