@@ -193,7 +193,138 @@ const BAD: &[(&str, &str, &str, &str, &str)] = &[
         "expand.damping",
         "symmetric",
     ),
+    // Limits, each with its reason.
+    (
+        "too many IPS",
+        "count = 3",
+        "count = 1000",
+        "ips.count",
+        "above 64",
+    ),
+    (
+        "horizon beyond the inertial frame",
+        "interval_s = 0.4\nend_s = 2.0",
+        "interval_s = 0.4\nend_s = 1.0e7",
+        "case[1].end_s",
+        "orbit rate",
+    ),
+    (
+        "output step below time resolution",
+        "output_step_s = 1.0e-3\n\n[[case]]\nname = \"unfold-te0.4\"",
+        "output_step_s = 1.0e-12\n\n[[case]]\nname = \"unfold-te0.4\"",
+        "case[0].output_step_s",
+        "1e-12",
+    ),
+    (
+        "too many rows",
+        "interval_s = 0.4\nend_s = 2.0\noutput_step_s = 1.0e-3",
+        "interval_s = 0.4\nend_s = 1000.0\noutput_step_s = 1.0e-7",
+        "case[1].output_step_s",
+        "rows",
+    ),
+    (
+        "output step beyond the horizon",
+        "output_step_s = 1.0e-3\n\n[[case]]\nname = \"unfold-te0.4\"",
+        "output_step_s = 5.0\n\n[[case]]\nname = \"unfold-te0.4\"",
+        "case[0].output_step_s",
+        "no row after t = 0",
+    ),
+    (
+        "event rows beyond bound",
+        "event_step_s = 1.0e-5\nevent_window_s = 1.0e-3\n\n[[case]]",
+        "event_step_s = 1.0e-9\nevent_window_s = 1.0e-2\n\n[[case]]",
+        "case[2].event_step_s",
+        "rows in each",
+    ),
+    // Physical consistency.
+    (
+        "pack CoM outside the pack",
+        "com_lever_m = 0.25",
+        "com_lever_m = 0.9",
+        "unfold.com_lever_m",
+        "outside the pack",
+    ),
+    (
+        "stowed angle out of range",
+        "stowed_angle_deg = 90.0",
+        "stowed_angle_deg = 400.0",
+        "unfold.stowed_angle_deg",
+        "(−180, 180]",
+    ),
+    (
+        "tie off the satellite",
+        "tie_radius_m = 0.6",
+        "tie_radius_m = 0.7",
+        "expand.tie_radius_m",
+        "off the satellite",
+    ),
+    (
+        "stowed IPS inside the satellite",
+        "stowed_radius_m = 0.62",
+        "stowed_radius_m = 0.5",
+        "expand.stowed_radius_m",
+        "inside the satellite",
+    ),
+    (
+        "tie shorter than the sphere",
+        "tie_length_m = 0.3",
+        "tie_length_m = 0.2",
+        "expand.tie_length_m",
+        "into the satellite",
+    ),
+    (
+        "anchor not beyond the stowed CoM",
+        "anchor_radius_m = 0.9",
+        "anchor_radius_m = 0.61",
+        "expand.anchor_radius_m",
+        "never deploys",
+    ),
+    (
+        "hinge spring given twice",
+        "damping_per_s = 13.0",
+        "damping_per_s = 13.0\ndamping_n_m_s_per_rad = 2.0",
+        "unfold.damping_n_m_s_per_rad",
+        "not both",
+    ),
+    (
+        "hinge spring not given",
+        "stiffness_per_s2 = 100.0",
+        "",
+        "unfold.stiffness_per_s2",
+        "stiffness_n_m_per_rad",
+    ),
 ];
+
+#[test]
+fn validation_accepts_the_physical_hinge_spring_and_warns_of_an_unresolving_step() {
+    // k = I_h K and c = I_h Ξ give the same hinge law as K, Ξ.
+    let s = Scenario::paper();
+    let i_h = s.unfold_hinge_inertia_kg_m2();
+    let text = PAPER_FIXTURE_TOML
+        .replacen(
+            "stiffness_per_s2 = 100.0",
+            &format!("stiffness_n_m_per_rad = {}", 100.0 * i_h),
+            1,
+        )
+        .replacen(
+            "damping_per_s = 13.0",
+            &format!("damping_n_m_s_per_rad = {}", 13.0 * i_h),
+            1,
+        );
+    let p = Scenario::from_toml_str(&text, "physical.toml").unwrap();
+    assert!((p.unfold.stiffness_per_s2 - 100.0).abs() < 1e-12);
+    assert!((p.unfold.damping_per_s - 13.0).abs() < 1e-12);
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    let coarse = PAPER_FIXTURE_TOML.replacen("output_step_s = 1.0e-3", "output_step_s = 0.5", 1);
+    let w = Scenario::from_toml_str(&coarse, "coarse.toml")
+        .unwrap()
+        .warnings;
+    assert!(
+        w.iter()
+            .any(|x| x.contains("case[0].output_step_s") && x.contains("between rows")),
+        "{w:?}"
+    );
+}
 
 #[test]
 fn every_bad_fixture_kind_names_its_field() {
@@ -247,4 +378,39 @@ fn full_psd_blocks_are_accepted() {
     assert_eq!(s.expand.stiffness[(0, 1)], 10.0);
     assert_eq!(s.expand.stiffness[(0, 3)], 2.0);
     assert_eq!(s.expand.stiffness[(3, 0)], 2.0);
+}
+
+#[test]
+fn validation_overrides_set_fields_by_the_paths_errors_use() {
+    use spinsat_scenario::{Override, PAPER_FIXTURE_TOML};
+    let set = |list: &[&str]| {
+        let o: Vec<Override> = list.iter().map(|t| Override::parse(t).unwrap()).collect();
+        Scenario::from_toml_str_with(PAPER_FIXTURE_TOML, "paper.toml", &o)
+    };
+    let s = set(&[
+        "case[unfold-te0.01].interval_s=0.05",
+        "case[3].end_s=0.4",
+        "satellite.omega0_rad_s[0]=8",
+        "expand.shape=\"solid-sphere\"",
+        "unfold.damping_per_s=10",
+    ])
+    .unwrap();
+    assert_eq!(s.case("unfold-te0.01").unwrap().interval_s, 0.05);
+    assert_eq!(s.cases[3].end_s, 0.4);
+    assert_eq!(s.satellite.omega0_rad_s.x, 8.0);
+    assert_eq!(s.unfold.damping_per_s, 10.0);
+    assert!(s.source.contains("case[unfold-te0.01].interval_s=0.05"));
+    // A path the fixture does not have, and a value validation refuses, name the path.
+    for (bad, needle) in [
+        ("case[nope].interval_s=1", "no entry named `nope`"),
+        ("satellite.omega0_rad_s[5]=1", "beyond the 3 entries"),
+        ("sattelite.mass_kg=1", "no `sattelite`"),
+        ("ips.count=0", "ips.count"),
+        ("unfold.damping_per_s=-1", "unfold.damping_per_s"),
+        ("satellite.mass_kg=heavy", "satellite.mass_kg"),
+    ] {
+        let e = set(&[bad]).unwrap_err().to_string();
+        assert!(e.contains(needle), "{bad}: {e}");
+    }
+    assert!(Override::parse("no-equals-sign").is_err());
 }

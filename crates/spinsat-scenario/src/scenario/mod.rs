@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+mod overrides;
 mod params;
 mod raw;
 mod validate;
@@ -12,6 +13,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use crate::error::ScenarioError;
 use crate::mass::{self, MassProperties};
 
+pub use overrides::Override;
 pub use params::{Case, ExpandParams, IpsSet, IpsShape, ModelKind, Satellite, UnfoldParams};
 use raw::RawScenario;
 use validate::{syntax_error, validate};
