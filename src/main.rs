@@ -137,6 +137,11 @@ struct FixtureArg {
     /// Scenario fixture (TOML). Default: the embedded fixtures/paper.toml.
     #[arg(long, value_name = "F")]
     fixture: Option<PathBuf>,
+    /// Change a fixture field without editing the file, by the path validation messages
+    /// use, e.g. `--set unfold.damping_per_s=6.5` or `--set
+    /// case[unfold-te0.01].interval_s=0.05` (repeatable; validated like the file).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -198,9 +203,26 @@ struct ReportArgs {
 }
 
 fn load(fixture: &FixtureArg) -> Result<spinsat_scenario::Scenario> {
+    let overrides = fixture
+        .set
+        .iter()
+        .map(|t| spinsat_scenario::Override::parse(t))
+        .collect::<Result<Vec<_>, _>>()?;
     let s = match &fixture.fixture {
-        Some(path) => spinsat_scenario::Scenario::from_toml_file(path)?,
-        None => spinsat_scenario::Scenario::paper(),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read the fixture", path.display()))?;
+            spinsat_scenario::Scenario::from_toml_str_with(
+                &text,
+                &path.display().to_string(),
+                &overrides,
+            )?
+        }
+        None => spinsat_scenario::Scenario::from_toml_str_with(
+            spinsat_scenario::PAPER_FIXTURE_TOML,
+            spinsat_scenario::PAPER_FIXTURE_NAME,
+            &overrides,
+        )?,
     };
     for w in &s.warnings {
         eprintln!("warning: {w}");
