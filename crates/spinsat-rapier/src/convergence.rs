@@ -15,9 +15,8 @@ use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
 use crate::run::{Pulse, RunOutput};
-use crate::{
-    JointKind, ReferenceError, ReferenceSettings, expand, output_times, richardson, unfold,
-};
+use crate::simulate::{free_flight_run, output_times, pulses_match};
+use crate::{ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
 /// Errors of one trajectory against the reference.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -155,7 +154,7 @@ pub fn convergence_study_with(
                 done += w;
                 runs.push((run, t0.elapsed().as_secs_f64()));
             }
-            let ff = free_flight_unfold(&model, &outputs, finest, settings.substeps)?;
+            let ff = free_flight_run(scenario, case, &outputs, finest, settings.substeps)?.samples;
             let n = runs.len();
             let ratio = dts[n - 2] / dts[n - 1];
             let reference =
@@ -208,7 +207,7 @@ pub fn convergence_study_with(
             }
             runs.push((finest_run, finest_wall));
             // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
-            let ff = free_flight_expand(&model, case, &grid, finest.max(1e-5), refine)?;
+            let ff = free_flight_run(scenario, case, &grid, finest.max(1e-5), 1)?.samples;
             let extrapolate = |i: usize| -> Result<(Vec<Sample>, Vec<Pulse>), ReferenceError> {
                 let (fine, coarse) = (&runs[i + 1].0, &runs[i].0);
                 let r = dts[i] / dts[i + 1];
@@ -219,11 +218,14 @@ pub fn convergence_study_with(
                     s.md_n_m = md;
                     s.e_spring_j = e;
                 }
-                Ok((ex, extrapolate_pulses(&fine.pulses, &coarse.pulses, r)))
+                Ok((
+                    ex,
+                    richardson::extrapolate_pulses(&fine.pulses, &coarse.pulses, r),
+                ))
             };
             // Reference: the Richardson pair of the two finest runs when their pulses match
             // (as the default does), else the finest run.
-            let paired = crate::pulses_match(&runs[n - 1].0.pulses, &runs[n - 2].0.pulses);
+            let paired = pulses_match(&runs[n - 1].0.pulses, &runs[n - 2].0.pulses);
             let (reference, ref_pulses, described) = if paired {
                 let (s, p) = extrapolate(n - 2)?;
                 let d = format!(
@@ -284,24 +286,6 @@ fn rows_from(
         });
     }
     rows
-}
-
-/// Pulses extrapolated pairwise when both runs have the same pulses (same IPS order).
-fn extrapolate_pulses(fine: &[Pulse], coarse: &[Pulse], r: f64) -> Vec<Pulse> {
-    if fine.len() != coarse.len() || fine.iter().zip(coarse).any(|(f, c)| f.ips != c.ips) {
-        return fine.to_vec();
-    }
-    let ex = |f: f64, c: f64| (r * f - c) / (r - 1.0);
-    fine.iter()
-        .zip(coarse)
-        .map(|(f, c)| Pulse {
-            t_start_s: ex(f.t_start_s, c.t_start_s),
-            t_end_s: ex(f.t_end_s, c.t_end_s),
-            impulse_n_s: ex(f.impulse_n_s, c.impulse_n_s),
-            peak_n: ex(f.peak_n, c.peak_n),
-            ips: f.ips,
-        })
-        .collect()
 }
 
 /// Time-weighted (trapezoid) mean of `f` over the rows.
@@ -432,37 +416,4 @@ pub(crate) fn errors(
         peak_max_rel,
         tightening_max_s,
     }
-}
-
-/// Free flight of model U (every pack locked for the whole run: one rigid composite).
-fn free_flight_unfold(
-    model: &UnfoldModel,
-    outputs: &[f64],
-    dt_s: f64,
-    substeps: usize,
-) -> Result<Vec<Sample>, ReferenceError> {
-    let mut locked = model.clone();
-    locked.release_s = vec![f64::INFINITY; model.n];
-    Ok(unfold::run(
-        &locked,
-        JointKind::Impulse,
-        outputs,
-        dt_s,
-        substeps,
-        &|_| {},
-    )?
-    .samples)
-}
-
-/// Free flight of model E.
-fn free_flight_expand(
-    model: &ExpandModel,
-    case: &Case,
-    outputs: &[f64],
-    dt_s: f64,
-    refine: usize,
-) -> Result<Vec<Sample>, ReferenceError> {
-    let mut locked = model.clone();
-    locked.release_s = vec![f64::INFINITY; model.n];
-    Ok(expand::run(&locked, case, outputs, false, dt_s, refine, &|_| {})?.samples)
 }

@@ -1,0 +1,136 @@
+//! How the reference is computed ([`ReferenceSettings`], [`JointKind`]) and why it could
+//! not be ([`ReferenceError`]).
+
+/// How model U's hinges are built in rapier.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    /// Reduced coordinates (`MultibodyJointSet`): exact hinge kinematics, the reference.
+    #[default]
+    Multibody,
+    /// Maximal coordinates (`ImpulseJointSet`): a cross-check, 10–100× less accurate.
+    Impulse,
+}
+
+/// How the reference is computed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReferenceSettings {
+    /// Model U: rapier step of the finest run, s.
+    pub dt_s: f64,
+    /// Model U: rapier substeps per step (`num_solver_iterations`); the error is first order
+    /// in dt_s / substeps.
+    pub substeps: usize,
+    /// Model U: Richardson extrapolation from a run at `dt_s · richardson_ratio` and one at
+    /// `dt_s`.
+    pub richardson: bool,
+    /// Ratio r of the two step sizes of a Richardson pair (x* = (r·x(h/r) − x(h))/(r − 1)).
+    pub richardson_ratio: usize,
+    /// Model U: joint formulation.
+    pub joints: JointKind,
+    /// Model E: step, s (forces applied by this crate, one rapier substep per step). Must be
+    /// below the explicit stop's stability limit (≈ 1.17e-4 s for the paper fixture).
+    pub expand_dt_s: f64,
+    /// Model E: the step inside a stop pulse (from a tightening to its slackening, at most
+    /// ten decay times of the tie's transient) is `expand_dt_s / expand_pulse_refinement`.
+    pub expand_pulse_refinement: usize,
+    /// Model E: Richardson extrapolation from runs at `expand_dt_s · richardson_ratio` and
+    /// `expand_dt_s`.
+    pub expand_richardson: bool,
+}
+
+impl Default for ReferenceSettings {
+    /// The reference defaults (see the crate docs for the measurements behind them).
+    fn default() -> Self {
+        ReferenceSettings {
+            dt_s: 1e-5,
+            substeps: 1,
+            richardson: true,
+            richardson_ratio: 10,
+            joints: JointKind::Multibody,
+            expand_dt_s: 1e-5,
+            expand_pulse_refinement: 1000,
+            expand_richardson: true,
+        }
+    }
+}
+
+impl ReferenceSettings {
+    /// A single run (no extrapolation) at the given step for both models.
+    pub fn single(dt_s: f64) -> Self {
+        ReferenceSettings {
+            dt_s,
+            richardson: false,
+            expand_dt_s: dt_s,
+            expand_richardson: false,
+            ..ReferenceSettings::default()
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), ReferenceError> {
+        let positive = |field: &'static str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(ReferenceError::BadSettings {
+                    field,
+                    message: format!("must be a positive finite number of seconds, got {x}"),
+                })
+            }
+        };
+        positive("dt_s", self.dt_s)?;
+        positive("expand_dt_s", self.expand_dt_s)?;
+        if self.substeps == 0 || self.substeps > 1000 {
+            return Err(ReferenceError::BadSettings {
+                field: "substeps",
+                message: format!("must be in 1..=1000, got {}", self.substeps),
+            });
+        }
+        if self.expand_pulse_refinement == 0 || self.expand_pulse_refinement > 1000 {
+            return Err(ReferenceError::BadSettings {
+                field: "expand_pulse_refinement",
+                message: format!("must be in 1..=1000, got {}", self.expand_pulse_refinement),
+            });
+        }
+        if self.richardson_ratio < 2 || self.richardson_ratio > 1000 {
+            return Err(ReferenceError::BadSettings {
+                field: "richardson_ratio",
+                message: format!("must be in 2..=1000, got {}", self.richardson_ratio),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a reference could not be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    /// A setting is out of range; `field` names it.
+    #[error("bad reference setting `{field}`: {message}")]
+    BadSettings {
+        /// The offending field of [`ReferenceSettings`] (or argument).
+        field: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The scenario cannot be simulated as given.
+    #[error("the scenario cannot be simulated: {message}")]
+    BadScenario {
+        /// What is wrong.
+        message: String,
+    },
+    /// A state became non-finite or ran away.
+    #[error("the rapier run diverged at t = {t_s} s: body `{body}`: {message}")]
+    Diverged {
+        /// Simulated time of the failure, s.
+        t_s: f64,
+        /// CSV name of the body (`sat`, `ips1`, …).
+        body: String,
+        /// What was seen.
+        message: String,
+    },
+    /// rapier did not behave as this crate relies on.
+    #[error("rapier: {message}")]
+    Rapier {
+        /// What went wrong.
+        message: String,
+    },
+}

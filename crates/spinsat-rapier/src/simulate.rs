@@ -1,0 +1,296 @@
+//! The entry points: the reference trajectory of a case (one run, or a Richardson pair) and
+//! the free-flight baseline.
+
+use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
+
+use crate::model::{ExpandModel, UnfoldModel};
+use crate::run::{Pulse, RunOutput, StopEvent};
+use crate::schedule::{Clock, insert_times};
+use crate::{JointKind, ReferenceError, ReferenceSettings, expand, richardson, unfold};
+
+/// A reference trajectory with what the run knows besides it.
+#[derive(Clone, Debug)]
+pub struct Reference {
+    /// The trajectory on the case's output grid.
+    pub trajectory: Trajectory,
+    /// Model E: located stop events of the finest run, in time order (the trajectory has a
+    /// row at every tightening listed here).
+    pub events: Vec<StopEvent>,
+    /// Model E: every stop pulse of the finest run (instants, impulse and peak
+    /// extrapolated when the trajectory is).
+    pub pulses: Vec<Pulse>,
+    /// rapier steps taken (all runs), event location included.
+    pub steps: u64,
+    /// Whether the trajectory is a Richardson extrapolation (false for a single run, and for
+    /// a model-E pair whose pulses did not match — then it is the fine run).
+    pub extrapolated: bool,
+}
+
+/// The reference trajectory of `case` (see [`simulate_with_progress`]).
+///
+/// # Example
+/// ```no_run
+/// use spinsat_scenario::Scenario;
+/// let scenario = Scenario::paper();
+/// let case = scenario.case("unfold-te0.01")?;
+/// let traj = spinsat_rapier::simulate(&scenario, case, &Default::default())?;
+/// assert!(traj.has_hinges());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn simulate(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+) -> Result<Trajectory, ReferenceError> {
+    simulate_with_progress(scenario, case, settings, &|_| {})
+}
+
+/// The reference trajectory of `case`; `progress` is called with the fraction done (0..=1,
+/// over all runs of a Richardson pair).
+pub fn simulate_with_progress(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+    progress: &dyn Fn(f64),
+) -> Result<Trajectory, ReferenceError> {
+    Ok(simulate_detailed(scenario, case, settings, progress)?.trajectory)
+}
+
+/// Like [`simulate_with_progress`], with the stop events and pulse impulses of model E.
+pub fn simulate_detailed(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+    progress: &dyn Fn(f64),
+) -> Result<Reference, ReferenceError> {
+    settings.validate()?;
+    check_case(scenario, case)?;
+    let ratio = settings.richardson_ratio as f64;
+    match case.model {
+        ModelKind::Unfold => {
+            let model = UnfoldModel::new(scenario, case);
+            let outputs = output_times(case, &model.release_s, settings.dt_s);
+            let kind = settings.joints;
+            let sub = settings.substeps;
+            if settings.richardson {
+                let coarse_dt = settings.dt_s * ratio;
+                // Work ∝ 1/dt: the coarse run is 1/(r+1) of the total.
+                let w = 1.0 / (ratio + 1.0);
+                let coarse =
+                    unfold::run(&model, kind, &outputs, coarse_dt, sub, &|f| progress(w * f))?;
+                let fine = unfold::run(&model, kind, &outputs, settings.dt_s, sub, &|f| {
+                    progress(w + (1.0 - w) * f)
+                })?;
+                let mut samples = richardson::extrapolate(&fine.samples, &coarse.samples, ratio)?;
+                for s in &mut samples {
+                    let alphas: Vec<f64> = s.hinges.iter().map(|h| h.alpha_rad).collect();
+                    s.e_spring_j = model.spring_energy_j(&alphas);
+                }
+                Ok(reference(samples, &fine, coarse.steps + fine.steps, true))
+            } else {
+                let run = unfold::run(&model, kind, &outputs, settings.dt_s, sub, progress)?;
+                Ok(reference(run.samples.clone(), &run, run.steps, false))
+            }
+        }
+        ModelKind::Expand => simulate_expand(scenario, case, settings, progress),
+    }
+}
+
+fn simulate_expand(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+    progress: &dyn Fn(f64),
+) -> Result<Reference, ReferenceError> {
+    let ratio = settings.richardson_ratio as f64;
+    let model = ExpandModel::new(scenario, case);
+    let dt = settings.expand_dt_s;
+    let refine = settings.expand_pulse_refinement;
+    let coarse_dt = dt * ratio;
+    if settings.expand_richardson {
+        check_expand_step(&model, coarse_dt, "expand_dt_s (× richardson_ratio)")?;
+    } else {
+        check_expand_step(&model, dt, "expand_dt_s")?;
+    }
+    let outputs = output_times(case, &model.release_s, dt);
+    if !settings.expand_richardson {
+        let run = expand::run(&model, case, &outputs, true, dt, refine, progress)?;
+        return Ok(reference(run.samples.clone(), &run, run.steps, false));
+    }
+    // The fine run decides the rows (its event windows); the coarse run lands on them.
+    let w = ratio / (ratio + 1.0);
+    let fine = expand::run(&model, case, &outputs, true, dt, refine, &|f| {
+        progress(w * f)
+    })?;
+    let grid: Vec<f64> = fine.samples.iter().map(|s| s.t_s).collect();
+    let coarse = expand::run(&model, case, &grid, false, coarse_dt, refine, &|f| {
+        progress(w + (1.0 - w) * f)
+    })?;
+    let steps = fine.steps + coarse.steps;
+    if !pulses_match(&fine.pulses, &coarse.pulses) {
+        // A pulse present in one run only, or moved by a sizable part of its length: the
+        // extrapolation would mix regimes over whole pulses. Keep the fine run.
+        return Ok(reference(fine.samples.clone(), &fine, steps, false));
+    }
+    let mut samples = richardson::extrapolate(&fine.samples, &coarse.samples, ratio)?;
+    // Loads and potentials from the extrapolated states, in the fine run's regimes.
+    for (s, flags) in samples.iter_mut().zip(&fine.flags) {
+        let (fd, md, e) = expand::loads(&model, &s.bodies, flags);
+        s.fd_n = fd;
+        s.md_n_m = md;
+        s.e_spring_j = e;
+    }
+    // Inside a stop pulse the two runs are in different regimes for the few µs by which
+    // their tightenings differ, and an extrapolated row there mixes a taut state with a
+    // slack one (a tension before the tie is stretched). Those rows keep the fine run's
+    // values; outside the pulses the motion is smooth and the extrapolation holds.
+    for (p, c) in fine.pulses.iter().zip(&coarse.pulses) {
+        let t0 = p.t_start_s.min(c.t_start_s) - 2.0 * coarse_dt;
+        let t1 = p.t_end_s.max(c.t_end_s) + 2.0 * coarse_dt;
+        for (s, f) in samples.iter_mut().zip(&fine.samples) {
+            if s.t_s >= t0 && s.t_s <= t1 {
+                *s = f.clone();
+            }
+        }
+    }
+    let mut r = reference(samples, &fine, steps, true);
+    r.pulses = richardson::extrapolate_pulses(&fine.pulses, &coarse.pulses, ratio);
+    Ok(r)
+}
+
+/// The two runs of a model-E Richardson pair have the same pulses (per IPS, in order) and
+/// every tightening moved by less than a quarter of its pulse.
+pub(crate) fn pulses_match(fine: &[Pulse], coarse: &[Pulse]) -> bool {
+    fine.len() == coarse.len()
+        && fine.iter().zip(coarse).all(|(f, c)| {
+            f.ips == c.ips && (f.t_start_s - c.t_start_s).abs() < 0.25 * (f.t_end_s - f.t_start_s)
+        })
+}
+
+/// The free-flight baseline of `case` (docs/physics.md §5): every IPS locked for the whole
+/// run, i.e. one rigid composite body in rapier (satellite + stowed IPS of the case's model,
+/// parry mass properties). Uses `dt_s`, `substeps` and `richardson` of the settings for both
+/// models (there is no stiff connection to resolve). Rows on the base grid; F_d, M_d are the
+/// lock loads.
+pub fn free_flight(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+) -> Result<Trajectory, ReferenceError> {
+    settings.validate()?;
+    check_case(scenario, case)?;
+    let outputs = case.base_output_times_s();
+    let ratio = settings.richardson_ratio as f64;
+    let run = |dt: f64| free_flight_run(scenario, case, &outputs, dt, settings.substeps);
+    let samples = if settings.richardson {
+        let coarse = run(settings.dt_s * ratio)?;
+        let fine = run(settings.dt_s)?;
+        let mut samples = richardson::extrapolate(&fine.samples, &coarse.samples, ratio)?;
+        // e_spring is constant (every spring preloaded and locked).
+        for (s, f) in samples.iter_mut().zip(&fine.samples) {
+            s.e_spring_j = f.e_spring_j;
+        }
+        samples
+    } else {
+        run(settings.dt_s)?.samples
+    };
+    Ok(Trajectory { samples })
+}
+
+/// One free-flight run of `case` at step `dt_s` with rows at `outputs`: the case's model
+/// with every release moved to infinity (model U with maximal coordinates: the composite is
+/// one rigid body, no joint is ever made).
+pub(crate) fn free_flight_run(
+    scenario: &Scenario,
+    case: &Case,
+    outputs: &[f64],
+    dt_s: f64,
+    substeps: usize,
+) -> Result<RunOutput, ReferenceError> {
+    match case.model {
+        ModelKind::Unfold => {
+            let mut model = UnfoldModel::new(scenario, case);
+            model.release_s = vec![f64::INFINITY; model.n];
+            unfold::run(&model, JointKind::Impulse, outputs, dt_s, substeps, &|_| {})
+        }
+        ModelKind::Expand => {
+            let mut model = ExpandModel::new(scenario, case);
+            model.release_s = vec![f64::INFINITY; model.n];
+            expand::run(&model, case, outputs, false, dt_s, 1, &|_| {})
+        }
+    }
+}
+
+fn reference(samples: Vec<Sample>, run: &RunOutput, steps: u64, extrapolated: bool) -> Reference {
+    Reference {
+        extrapolated,
+        trajectory: Trajectory { samples },
+        events: run.events.clone(),
+        pulses: run.pulses.clone(),
+        steps,
+    }
+}
+
+/// Base grid plus the rows after every release, merged (base instants win over near-equal
+/// event instants).
+pub(crate) fn output_times(case: &Case, release_s: &[f64], dt_s: f64) -> Vec<f64> {
+    let tol = Clock::new(dt_s).tol_s.min(1e-12);
+    let mut times = case.base_output_times_s();
+    let end_s = times.last().copied().unwrap_or(0.0);
+    for &t in release_s {
+        let rows: Vec<f64> = case
+            .event_output_times_s(t)
+            .into_iter()
+            .filter(|&x| x < end_s)
+            .collect();
+        insert_times(&mut times, &rows, tol);
+    }
+    times
+}
+
+fn check_case(scenario: &Scenario, case: &Case) -> Result<(), ReferenceError> {
+    let n = scenario.ips.count;
+    if n == 0 {
+        return Err(ReferenceError::BadScenario {
+            message: "no IPS".into(),
+        });
+    }
+    if !(case.end_s.is_finite() && case.end_s > 0.0) {
+        return Err(ReferenceError::BadScenario {
+            message: format!("case `{}`: end_s = {}", case.name, case.end_s),
+        });
+    }
+    if !(case.output_step_s.is_finite() && case.output_step_s > 0.0) {
+        return Err(ReferenceError::BadScenario {
+            message: format!(
+                "case `{}`: output_step_s = {}",
+                case.name, case.output_step_s
+            ),
+        });
+    }
+    if case.end_s / case.output_step_s > 1e8 {
+        return Err(ReferenceError::BadScenario {
+            message: format!("case `{}`: more than 1e8 output rows", case.name),
+        });
+    }
+    Ok(())
+}
+
+fn check_expand_step(
+    model: &ExpandModel,
+    dt_s: f64,
+    field: &'static str,
+) -> Result<(), ReferenceError> {
+    let limit = model.stop_stable_step_s();
+    if dt_s >= 0.95 * limit {
+        return Err(ReferenceError::BadSettings {
+            field,
+            message: format!(
+                "step {dt_s:e} s is at or beyond the explicit stop's stability limit {limit:.3e} s \
+                 (keep it below {:.3e} s)",
+                0.95 * limit
+            ),
+        });
+    }
+    Ok(())
+}
