@@ -15,7 +15,7 @@ use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
 use crate::run::{Pulse, RunOutput};
-use crate::simulate::{free_flight_run, output_times, pulses_match};
+use crate::simulate::{end_of, free_flight_run, output_times};
 use crate::{ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
 /// Errors of one trajectory against the reference.
@@ -135,9 +135,9 @@ pub fn convergence_study_with(
     let total: f64 = work.iter().sum();
     let mut done = 0.0;
     let finest = *dts.last().unwrap_or(&dts[0]);
-    let mut runs: Vec<(RunOutput, f64)> = Vec::new();
     match case.model {
         ModelKind::Unfold => {
+            let mut runs: Vec<(RunOutput, f64)> = Vec::new();
             let model = UnfoldModel::new(scenario, case);
             let outputs = output_times(case, &model.release_s, finest);
             for (i, &dt) in dts.iter().enumerate() {
@@ -159,7 +159,17 @@ pub fn convergence_study_with(
             let ratio = dts[n - 2] / dts[n - 1];
             let reference =
                 richardson::extrapolate(&runs[n - 1].0.samples, &runs[n - 2].0.samples, ratio)?;
-            let rows = rows_from(&dts, &runs, &reference, &[], &ff);
+            let plain: Vec<(Errors, u64, f64)> = runs
+                .iter()
+                .map(|(run, wall)| {
+                    (
+                        errors(&run.samples, &reference, &ff, &[], &[]),
+                        run.steps,
+                        *wall,
+                    )
+                })
+                .collect();
+            let rows = rows_from(&dts, &plain);
             let mut rich = Vec::new();
             for i in 0..n.saturating_sub(2) {
                 let r = dts[i] / dts[i + 1];
@@ -185,71 +195,65 @@ pub fn convergence_study_with(
         ModelKind::Expand => {
             let model = ExpandModel::new(scenario, case);
             let refine = settings.expand_pulse_refinement;
-            let base = output_times(case, &model.release_s, finest);
-            // The finest run decides the grid (its event rows); the others land on it.
+            let end_s = end_of(case);
             let n = dts.len();
-            let t0 = Instant::now();
-            let w = work[n - 1] / total;
-            let finest_run = expand::run(&model, case, &base, true, finest, refine, &|f| {
-                progress(w * f)
-            })?;
-            done += w;
-            let finest_wall = t0.elapsed().as_secs_f64();
-            let grid: Vec<f64> = finest_run.samples.iter().map(|s| s.t_s).collect();
-            for (i, &dt) in dts[..n - 1].iter().enumerate() {
+            let mut runs = Vec::with_capacity(n);
+            let mut walls = Vec::with_capacity(n);
+            for (i, &dt) in dts.iter().enumerate() {
                 let t0 = Instant::now();
                 let w = work[i] / total;
-                let run = expand::run(&model, case, &grid, false, dt, refine, &|f| {
-                    progress(done + w * f)
-                })?;
+                let (run, _) =
+                    expand::run(&model, dt, refine, end_s, &[], &|f| progress(done + w * f))?;
                 done += w;
-                runs.push((run, t0.elapsed().as_secs_f64()));
+                walls.push(t0.elapsed().as_secs_f64());
+                runs.push(run);
             }
-            runs.push((finest_run, finest_wall));
-            // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
-            let ff = free_flight_run(scenario, case, &grid, finest.max(1e-5), 1)?.samples;
-            let extrapolate = |i: usize| -> Result<(Vec<Sample>, Vec<Pulse>), ReferenceError> {
-                let (fine, coarse) = (&runs[i + 1].0, &runs[i].0);
-                let r = dts[i] / dts[i + 1];
-                let mut ex = richardson::extrapolate(&fine.samples, &coarse.samples, r)?;
-                for (s, flags) in ex.iter_mut().zip(&fine.flags) {
-                    let (fd, md, e) = expand::loads(&model, &s.bodies, flags);
-                    s.fd_n = fd;
-                    s.md_n_m = md;
-                    s.e_spring_j = e;
-                }
-                Ok((
-                    ex,
-                    richardson::extrapolate_pulses(&fine.pulses, &coarse.pulses, r),
-                ))
-            };
-            // Reference: the Richardson pair of the two finest runs when their pulses match
-            // (as the default does), else the finest run.
-            let paired = pulses_match(&runs[n - 1].0.pulses, &runs[n - 2].0.pulses);
-            let (reference, ref_pulses, described) = if paired {
-                let (s, p) = extrapolate(n - 2)?;
-                let d = format!(
-                    "Richardson extrapolation of the runs at {:e} s and {:e} s (pulses at dt/{refine})",
+            // Reference: the two finest runs as the default delivers them (aligned
+            // extrapolation, or the finest run if their events do not match).
+            let r = dts[n - 2] / dts[n - 1];
+            let reference =
+                expand::deliver(&model, case, &runs[n - 1], Some((&runs[n - 2], r)), None)?;
+            let described = if reference.extrapolated {
+                format!(
+                    "Richardson extrapolation of the runs at {:e} s and {:e} s aligned on their stop events (pulses at dt/{refine})",
                     dts[n - 2],
                     dts[n - 1]
-                );
-                (s, p, d)
-            } else {
-                let d = format!("the finest run, {finest:e} s (pulses at dt/{refine})");
-                (
-                    runs[n - 1].0.samples.clone(),
-                    runs[n - 1].0.pulses.clone(),
-                    d,
                 )
+            } else {
+                format!("the finest run, {finest:e} s (pulses at dt/{refine})")
             };
-            let rows = rows_from(&dts, &runs, &reference, &ref_pulses, &ff);
+            let grid: Vec<f64> = reference.samples.iter().map(|s| s.t_s).collect();
+            // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
+            let ff = free_flight_run(scenario, case, &grid, finest.max(1e-5), 1)?.samples;
+            let mut plain = Vec::with_capacity(n);
+            for (i, run) in runs.iter().enumerate() {
+                let t0 = Instant::now();
+                let d = expand::deliver(&model, case, run, None, Some(&grid))?;
+                let e = errors(
+                    &d.samples,
+                    &reference.samples,
+                    &ff,
+                    &d.pulses,
+                    &reference.pulses,
+                );
+                plain.push((e, run.steps, walls[i] + t0.elapsed().as_secs_f64()));
+            }
+            let rows = rows_from(&dts, &plain);
             let mut rich = Vec::new();
             for i in 0..n.saturating_sub(2) {
-                let (ex, pulses) = extrapolate(i)?;
+                let r = dts[i] / dts[i + 1];
+                let d =
+                    expand::deliver(&model, case, &runs[i + 1], Some((&runs[i], r)), Some(&grid))?;
                 rich.push(RichardsonRow {
                     coarse_dt_s: dts[i],
                     fine_dt_s: dts[i + 1],
-                    errors: errors(&ex, &reference, &ff, &pulses, &ref_pulses),
+                    errors: errors(
+                        &d.samples,
+                        &reference.samples,
+                        &ff,
+                        &d.pulses,
+                        &reference.pulses,
+                    ),
                 });
             }
             Ok(ConvergenceTable {
@@ -263,24 +267,18 @@ pub fn convergence_study_with(
     }
 }
 
-fn rows_from(
-    dts: &[f64],
-    runs: &[(RunOutput, f64)],
-    reference: &[Sample],
-    ref_pulses: &[Pulse],
-    ff: &[Sample],
-) -> Vec<ConvergenceRow> {
+/// Rows of the table from (errors, steps, wall time) per step, with the measured order.
+fn rows_from(dts: &[f64], runs: &[(Errors, u64, f64)]) -> Vec<ConvergenceRow> {
     let mut rows: Vec<ConvergenceRow> = Vec::new();
-    for (i, (run, wall)) in runs.iter().enumerate() {
-        let e = errors(&run.samples, reference, ff, &run.pulses, ref_pulses);
+    for (i, &(e, steps, wall_s)) in runs.iter().enumerate() {
         let order = rows.last().and_then(|prev| {
             let (a, b) = (prev.errors.e_omega_nrmse, e.e_omega_nrmse);
             (a > 0.0 && b > 0.0).then(|| (a / b).ln() / (dts[i - 1] / dts[i]).ln())
         });
         rows.push(ConvergenceRow {
             dt_s: dts[i],
-            steps: run.steps,
-            wall_s: *wall,
+            steps,
+            wall_s,
             errors: e,
             order,
         });

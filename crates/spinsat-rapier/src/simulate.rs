@@ -112,59 +112,43 @@ fn simulate_expand(
     } else {
         check_expand_step(&model, dt, "expand_dt_s")?;
     }
-    let outputs = output_times(case, &model.release_s, dt);
-    if !settings.expand_richardson {
-        let run = expand::run(&model, case, &outputs, true, dt, refine, progress)?;
-        return Ok(reference(run.samples.clone(), &run, run.steps, false));
-    }
-    // The fine run decides the rows (its event windows); the coarse run lands on them.
-    let w = ratio / (ratio + 1.0);
-    let fine = expand::run(&model, case, &outputs, true, dt, refine, &|f| {
-        progress(w * f)
-    })?;
-    let grid: Vec<f64> = fine.samples.iter().map(|s| s.t_s).collect();
-    let coarse = expand::run(&model, case, &grid, false, coarse_dt, refine, &|f| {
-        progress(w + (1.0 - w) * f)
-    })?;
-    let steps = fine.steps + coarse.steps;
-    if !pulses_match(&fine.pulses, &coarse.pulses) {
-        // A pulse present in one run only, or moved by a sizable part of its length: the
-        // extrapolation would mix regimes over whole pulses. Keep the fine run.
-        return Ok(reference(fine.samples.clone(), &fine, steps, false));
-    }
-    let mut samples = richardson::extrapolate(&fine.samples, &coarse.samples, ratio)?;
-    // Loads and potentials from the extrapolated states, in the fine run's regimes.
-    for (s, flags) in samples.iter_mut().zip(&fine.flags) {
-        let (fd, md, e) = expand::loads(&model, &s.bodies, flags);
-        s.fd_n = fd;
-        s.md_n_m = md;
-        s.e_spring_j = e;
-    }
-    // Inside a stop pulse the two runs are in different regimes for the few µs by which
-    // their tightenings differ, and an extrapolated row there mixes a taut state with a
-    // slack one (a tension before the tie is stretched). Those rows keep the fine run's
-    // values; outside the pulses the motion is smooth and the extrapolation holds.
-    for (p, c) in fine.pulses.iter().zip(&coarse.pulses) {
-        let t0 = p.t_start_s.min(c.t_start_s) - 2.0 * coarse_dt;
-        let t1 = p.t_end_s.max(c.t_end_s) + 2.0 * coarse_dt;
-        for (s, f) in samples.iter_mut().zip(&fine.samples) {
-            if s.t_s >= t0 && s.t_s <= t1 {
-                *s = f.clone();
-            }
-        }
-    }
-    let mut r = reference(samples, &fine, steps, true);
-    r.pulses = richardson::extrapolate_pulses(&fine.pulses, &coarse.pulses, ratio);
-    Ok(r)
+    let end_s = end_of(case);
+    let (run, coarse) = if settings.expand_richardson {
+        // Work ∝ 1/dt: the fine run is r/(r+1) of the total.
+        let w = ratio / (ratio + 1.0);
+        let (fine, _) = expand::run(&model, dt, refine, end_s, &[], &|f| progress(w * f))?;
+        let (coarse, _) = expand::run(&model, coarse_dt, refine, end_s, &[], &|f| {
+            progress(w + (1.0 - w) * f)
+        })?;
+        (fine, Some(coarse))
+    } else {
+        (
+            expand::run(&model, dt, refine, end_s, &[], progress)?.0,
+            None,
+        )
+    };
+    // A pair whose events do not match (a pulse in one run only, an event moved by a
+    // sizable part of its pulse, events in another order) is not extrapolated: the fine
+    // run is the reference.
+    let d = expand::deliver(
+        &model,
+        case,
+        &run,
+        coarse.as_ref().map(|c| (c, ratio)),
+        None,
+    )?;
+    Ok(Reference {
+        trajectory: Trajectory { samples: d.samples },
+        events: d.events,
+        pulses: d.pulses,
+        steps: run.steps + coarse.as_ref().map_or(0, |c| c.steps),
+        extrapolated: d.extrapolated,
+    })
 }
 
-/// The two runs of a model-E Richardson pair have the same pulses (per IPS, in order) and
-/// every tightening moved by less than a quarter of its pulse.
-pub(crate) fn pulses_match(fine: &[Pulse], coarse: &[Pulse]) -> bool {
-    fine.len() == coarse.len()
-        && fine.iter().zip(coarse).all(|(f, c)| {
-            f.ips == c.ips && (f.t_start_s - c.t_start_s).abs() < 0.25 * (f.t_end_s - f.t_start_s)
-        })
+/// The last instant of the case's base grid, s.
+pub(crate) fn end_of(case: &Case) -> f64 {
+    case.base_output_times_s().last().copied().unwrap_or(0.0)
 }
 
 /// The free-flight baseline of `case` (docs/physics.md §5): every IPS locked for the whole
@@ -216,7 +200,12 @@ pub(crate) fn free_flight_run(
         ModelKind::Expand => {
             let mut model = ExpandModel::new(scenario, case);
             model.release_s = vec![f64::INFINITY; model.n];
-            expand::run(&model, case, outputs, false, dt_s, 1, &|_| {})
+            let (run, points) = expand::run(&model, dt_s, 1, end_of(case), outputs, &|_| {})?;
+            Ok(RunOutput {
+                samples: expand::points_to_samples(&model, outputs, points),
+                steps: run.steps,
+                ..Default::default()
+            })
         }
     }
 }

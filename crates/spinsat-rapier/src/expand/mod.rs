@@ -23,8 +23,9 @@
 
 mod events;
 mod law;
+mod pair;
 mod run;
 mod sim;
 
-pub(crate) use law::loads;
+pub(crate) use pair::{deliver, points_to_samples};
 pub(crate) use run::run;

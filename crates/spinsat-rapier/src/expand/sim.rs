@@ -12,10 +12,12 @@ use crate::model::{ExpandModel, Inertial};
 use crate::run::{RowFlags, composite_states, unit};
 use crate::unfold::{insert_body, new_world, stowed_composite};
 
-/// Saved kinematic state of every rapier body (for redoing a step).
+/// Saved kinematic state of every rapier body (for redoing a step): the satellite, then
+/// the released IPS in index order — so that it can also be restored into another world
+/// built with the same releases.
 #[derive(Clone)]
 pub(super) struct Saved {
-    bodies: Vec<(RigidBodyHandle, Pose, Vector, Vector)>,
+    bodies: Vec<(Pose, Vector, Vector)>,
 }
 
 pub(super) struct ExpandSim<'m> {
@@ -135,23 +137,28 @@ impl<'m> ExpandSim<'m> {
         rb.add_torque(v_to(&(m_sat - (com - r0).cross(&f_sat))), false);
     }
 
+    fn handles(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
+        std::iter::once(self.sat).chain(self.ips.iter().flatten().copied())
+    }
+
     pub(super) fn save(&self) -> Saved {
-        let mut handles = vec![self.sat];
-        handles.extend(self.ips.iter().flatten());
         Saved {
-            bodies: handles
-                .into_iter()
+            bodies: self
+                .handles()
                 .map(|h| {
                     let rb = &self.world.bodies[h];
-                    (h, *rb.position(), rb.linvel(), rb.angvel())
+                    (*rb.position(), rb.linvel(), rb.angvel())
                 })
                 .collect(),
         }
     }
 
+    /// Restore saved body states; the world must hold the same bodies (same releases).
     pub(super) fn restore(&mut self, saved: &Saved) {
-        for (h, p, v, w) in &saved.bodies {
-            let rb = &mut self.world.bodies[*h];
+        let handles: Vec<RigidBodyHandle> = self.handles().collect();
+        debug_assert_eq!(handles.len(), saved.bodies.len());
+        for (h, (p, v, w)) in handles.into_iter().zip(&saved.bodies) {
+            let rb = &mut self.world.bodies[h];
             rb.set_position(*p, false);
             rb.set_linvel(*v, false);
             rb.set_angvel(*w, false);

@@ -1,0 +1,396 @@
+//! A Richardson pair of model-E runs, extrapolated *on its events*.
+//!
+//! Both runs are first order in the step, their stop events too: run j (step h_j) locates
+//! event e at t_j,e = t_e + c_e h_j + O(h²). So the event instants extrapolate like any other
+//! quantity, t*_e = (r t_fine,e − t_coarse,e)/(r − 1). The states are extrapolated *aligned*
+//! on the events: each run's time is mapped onto the extrapolated time by a piecewise-linear
+//! shift s_j(t*) that is 0 at t = 0, at every release (a hard stop, exact in both runs) and
+//! at the end, and t_j,e − t*_e at every stop event e; a row at t* combines run j evaluated
+//! at t* + s_j(t*):
+//!
+//!   x*(t*) = (r x_fine(t* + s_fine(t*)) − x_coarse(t* + s_coarse(t*))) / (r − 1).
+//!
+//! At every node s_coarse = r·s_fine (t_coarse − t* = r(t_fine − t*)), so r·s_fine − s_coarse
+//! vanishes at the nodes and, both being linear between them, everywhere. Where the motion
+//! is smooth, x_j(t + s_j) = x(t) + h_j e(t) + s_j x′(t) + O(h²), and the shift terms cancel
+//! in the combination with the step errors: first-order consistent as the plain
+//! extrapolation, and equal to it up to O(s²). Across a pulse the map sends the extrapolated
+//! tightening (and slackening) onto each run's own, so a row combines two states of the same
+//! regime at the same time since the event — where the plain extrapolation at a fixed t
+//! would mix a taut state with a slack one for the microseconds by which the tightenings
+//! differ. The map is monotone when both runs have their events in the same order; a pair
+//! that does not (or whose events do not match per IPS) is not extrapolated.
+//!
+//! The coordinates matter where the stop is taut. Each run keeps its IPS on its taut tie
+//! (δ = |u| − L_max accurate, u from the tie point to the IPS CoM) but with an O(h) phase
+//! error along it; a linear combination of two points of the sphere |u| = L_max + δ lies
+//! off the sphere by the sagitta ½·r·e⊥²/|u|, about 1e-10 m for the default pair — 1e-2 N on
+//! a 1e8 N/m tie — and combining inertial positions of bodies whirling at 10 rad/s at
+//! slightly shifted instants shrinks them towards the axis too. So the IPS states are
+//! combined relative to the satellite and about their tie points, in coordinates in which
+//! the stop law is linear: in B0, u = ρ_k − a_k (ρ_k = R0ᵀ(r_k − r0)) as its length |u| and
+//! direction û, the velocity relative to the tie point w = R0ᵀ(v_k − v0) − ω0 × a_k as its
+//! radial part û·w = δ̇ and the rest w⊥, the attitude as δq_k = q0*⊗q_k, and ω_k. Then δ*
+//! and δ̇* are the Richardson combinations of the runs' δ and δ̇, and so is the tension
+//! k_stop δ + c_stop δ̇. Any smooth coordinates are as consistent to first order; these keep
+//! the second-order remainder out of the stiff tie.
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use spinsat_scenario::{BodyState, Case, Sample};
+
+use super::law::loads;
+use super::run::{ExpandRun, Point};
+use crate::ReferenceError;
+use crate::model::ExpandModel;
+use crate::richardson::{Richardson, combine, extrapolate_pulses};
+use crate::run::{Pulse, RowFlags, StopEvent};
+use crate::schedule::{Clock, insert_times};
+use crate::simulate::output_times;
+
+/// The extrapolated event sequence of a pair and the time maps of its two runs.
+#[derive(Clone, Debug)]
+pub(crate) struct Alignment {
+    /// (t*, t_fine, t_coarse) at 0, the releases, every stop event and the end; strictly
+    /// increasing in all three.
+    nodes: Vec<[f64; 3]>,
+    /// The extrapolated stop events, in time order.
+    pub events: Vec<StopEvent>,
+    /// The extrapolated stop pulses.
+    pub pulses: Vec<Pulse>,
+    release_s: Vec<f64>,
+    ips: usize,
+}
+
+/// The two runs' events matched per IPS in order, extrapolated, and the maps between the
+/// three time axes; `None` when the runs do not have the same events (per IPS: the same
+/// number of tightenings and slackenings in the same order, every event moved by less than
+/// a quarter of its pulse), or not in the same order.
+pub(crate) fn align(
+    model: &ExpandModel,
+    fine: &ExpandRun,
+    coarse: &ExpandRun,
+    ratio: f64,
+) -> Option<Alignment> {
+    let n = model.n;
+    let end_s = fine.end_s;
+    let mut nodes: Vec<[f64; 3]> = vec![[0.0; 3], [end_s; 3]];
+    nodes.extend(
+        model
+            .release_s
+            .iter()
+            .filter(|&&t| t > 0.0 && t < end_s)
+            .map(|&t| [t; 3]),
+    );
+    let mut events = Vec::new();
+    for k in 1..=n {
+        let f: Vec<&StopEvent> = fine.events.iter().filter(|e| e.ips == k).collect();
+        let c: Vec<&StopEvent> = coarse.events.iter().filter(|e| e.ips == k).collect();
+        let fp: Vec<&Pulse> = fine.pulses.iter().filter(|p| p.ips == k).collect();
+        if f.len() != c.len() || fp.len() != coarse.pulses.iter().filter(|p| p.ips == k).count() {
+            return None;
+        }
+        let mut pulse = 0;
+        let mut length = f64::INFINITY;
+        for (a, b) in f.iter().zip(&c) {
+            if a.tightening != b.tightening {
+                return None;
+            }
+            if a.tightening {
+                length = fp
+                    .get(pulse)
+                    .map_or(f64::INFINITY, |p| p.t_end_s - p.t_start_s);
+                pulse += 1;
+            }
+            if (a.t_s - b.t_s).abs() >= 0.25 * length {
+                return None;
+            }
+            let t = combine(a.t_s, b.t_s, ratio);
+            nodes.push([t, a.t_s, b.t_s]);
+            events.push(StopEvent {
+                ips: k,
+                t_s: t,
+                tightening: a.tightening,
+                tension_n: combine(a.tension_n, b.tension_n, ratio),
+            });
+        }
+    }
+    events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    nodes.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let tol = Clock::new(fine.dt_s).tol_s.min(1e-12);
+    nodes.dedup_by(|b, a| (0..3).all(|i| (a[i] - b[i]).abs() <= tol));
+    if nodes
+        .windows(2)
+        .any(|w| (0..3).any(|i| w[1][i] <= w[0][i] + tol))
+    {
+        return None;
+    }
+    Some(Alignment {
+        nodes,
+        events,
+        pulses: extrapolate_pulses(&fine.pulses, &coarse.pulses, ratio),
+        release_s: model.release_s.clone(),
+        ips: n,
+    })
+}
+
+/// Which run's time a map gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Run {
+    Fine = 1,
+    Coarse = 2,
+}
+
+impl Alignment {
+    /// The instant of `run` that extrapolated instant `t_s` maps to (a node's own instant
+    /// exactly at a node).
+    pub fn map(&self, t_s: f64, run: Run) -> f64 {
+        let j = run as usize;
+        let i = self.nodes.partition_point(|n| n[0] <= t_s);
+        if i == 0 {
+            return self.nodes[0][j];
+        }
+        let a = self.nodes[i - 1];
+        if t_s - a[0] <= 1e-15 * t_s.abs().max(1.0) || i == self.nodes.len() {
+            return a[j] + (t_s - a[0]).max(0.0);
+        }
+        let b = self.nodes[i];
+        if b[0] - t_s <= 1e-15 * t_s.abs().max(1.0) {
+            return b[j];
+        }
+        let w = (t_s - a[0]) / (b[0] - a[0]);
+        a[j] + (b[j] - a[j]) * w
+    }
+
+    /// The regime of the extrapolated event sequence at `t_s` (just after an event at `t_s`).
+    pub fn flags(&self, t_s: f64) -> RowFlags {
+        let tol = 1e-15 * t_s.abs().max(1.0);
+        let mut taut = vec![false; self.ips];
+        for e in self.events.iter().take_while(|e| e.t_s <= t_s + tol) {
+            taut[e.ips - 1] = e.tightening;
+        }
+        RowFlags {
+            released: self.release_s.iter().map(|&r| r <= t_s + tol).collect(),
+            taut,
+        }
+    }
+
+    /// Extrapolated tightening instants.
+    pub fn tightenings(&self) -> Vec<f64> {
+        self.events
+            .iter()
+            .filter(|e| e.tightening)
+            .map(|e| e.t_s)
+            .collect()
+    }
+}
+
+/// The rows of a model-E trajectory whose tightenings are at `tightenings_s`: the base grid,
+/// the rows after every release and after every tightening (`Case::event_output_times_s`),
+/// merged (base instants win over near-equal event instants).
+pub(crate) fn rows(case: &Case, release_s: &[f64], tightenings_s: &[f64], dt_s: f64) -> Vec<f64> {
+    let mut times = output_times(case, release_s, dt_s);
+    let end_s = times.last().copied().unwrap_or(0.0);
+    let clock = Clock::new(dt_s);
+    for &t in tightenings_s {
+        let extra: Vec<f64> = case
+            .event_output_times_s(t)
+            .into_iter()
+            .filter(|&x| x < end_s)
+            .collect();
+        insert_times(&mut times, &extra, clock.tol_at(t));
+    }
+    times
+}
+
+/// An IPS state about its tie point, in B0 (see the module docs).
+#[derive(Clone, Copy, Debug)]
+struct TieCoords {
+    /// |u|, m.
+    length_m: f64,
+    /// û.
+    direction: Vector3<f64>,
+    /// û·w = δ̇, m/s.
+    rate_m_s: f64,
+    /// w − (û·w)û, m/s.
+    transverse_m_s: Vector3<f64>,
+    /// δq_k = q0*⊗q_k.
+    dq: Quaternion<f64>,
+    /// ω_k in Bk, rad/s.
+    w_rad_s: Vector3<f64>,
+}
+
+impl Richardson for TieCoords {
+    fn richardson(&self, coarse: &TieCoords, ratio: f64) -> TieCoords {
+        let d = self.direction.richardson(&coarse.direction, ratio);
+        TieCoords {
+            length_m: self.length_m.richardson(&coarse.length_m, ratio),
+            direction: d / d.norm(),
+            rate_m_s: self.rate_m_s.richardson(&coarse.rate_m_s, ratio),
+            transverse_m_s: self
+                .transverse_m_s
+                .richardson(&coarse.transverse_m_s, ratio),
+            dq: self.dq.richardson(&coarse.dq, ratio),
+            w_rad_s: self.w_rad_s.richardson(&coarse.w_rad_s, ratio),
+        }
+    }
+}
+
+/// The IPS states of `bodies` about their tie points.
+fn to_tie(model: &ExpandModel, bodies: &[BodyState]) -> Vec<TieCoords> {
+    let sat = &bodies[0];
+    let q0 = UnitQuaternion::from_quaternion(sat.q);
+    bodies[1..]
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            let a = model.tie_m[k];
+            let u = q0.inverse() * (b.r_m - sat.r_m) - a;
+            let w = q0.inverse() * (b.v_m_s - sat.v_m_s) - sat.w_rad_s.cross(&a);
+            let length_m = u.norm();
+            let direction = u / length_m;
+            let rate_m_s = direction.dot(&w);
+            TieCoords {
+                length_m,
+                direction,
+                rate_m_s,
+                transverse_m_s: w - direction * rate_m_s,
+                dq: q0.quaternion().conjugate() * b.q,
+                w_rad_s: b.w_rad_s,
+            }
+        })
+        .collect()
+}
+
+/// Body states from the satellite's state and the IPS states about their tie points.
+fn from_tie(model: &ExpandModel, sat: BodyState, ties: &[TieCoords]) -> Vec<BodyState> {
+    let q0 = UnitQuaternion::from_quaternion(sat.q);
+    let mut out = vec![sat];
+    out.extend(ties.iter().enumerate().map(|(k, c)| {
+        let a = model.tie_m[k];
+        let d = c.direction;
+        let transverse = c.transverse_m_s - d * d.dot(&c.transverse_m_s);
+        let w = d * c.rate_m_s + transverse;
+        BodyState {
+            r_m: sat.r_m + q0 * (a + d * c.length_m),
+            v_m_s: sat.v_m_s + q0 * (w + sat.w_rad_s.cross(&a)),
+            q: *(q0 * UnitQuaternion::from_quaternion(c.dq)).quaternion(),
+            w_rad_s: c.w_rad_s,
+        }
+    }));
+    out
+}
+
+fn sample_row(model: &ExpandModel, t_s: f64, bodies: Vec<BodyState>, flags: &RowFlags) -> Sample {
+    let (fd_n, md_n_m, e_spring_j) = loads(model, &bodies, flags);
+    Sample {
+        t_s,
+        bodies,
+        hinges: Vec::new(),
+        fd_n,
+        md_n_m,
+        e_spring_j,
+    }
+}
+
+/// The aligned extrapolation of a pair at the extrapolated instants `rows` (sorted); loads
+/// and e_spring from the extrapolated states in the extrapolated regimes.
+pub(crate) fn extrapolate(
+    model: &ExpandModel,
+    fine: &ExpandRun,
+    coarse: &ExpandRun,
+    ratio: f64,
+    alignment: &Alignment,
+    rows: &[f64],
+) -> Result<Vec<Sample>, ReferenceError> {
+    let tf: Vec<f64> = rows.iter().map(|&t| alignment.map(t, Run::Fine)).collect();
+    let tc: Vec<f64> = rows
+        .iter()
+        .map(|&t| alignment.map(t, Run::Coarse))
+        .collect();
+    let pf = fine.sample(&tf)?;
+    let pc = coarse.sample(&tc)?;
+    Ok(rows
+        .iter()
+        .zip(pf.into_iter().zip(pc))
+        .map(|(&t, (f, c))| {
+            let sat = f.bodies[0].richardson(&c.bodies[0], ratio);
+            let ties: Vec<TieCoords> = to_tie(model, &f.bodies)
+                .iter()
+                .zip(&to_tie(model, &c.bodies))
+                .map(|(a, b)| a.richardson(b, ratio))
+                .collect();
+            let bodies = from_tie(model, sat, &ties);
+            sample_row(model, t, bodies, &alignment.flags(t))
+        })
+        .collect())
+}
+
+/// One run's states at `rows` (sorted) in its own regimes, loads and e_spring recomputed.
+pub(crate) fn samples(
+    model: &ExpandModel,
+    run: &ExpandRun,
+    rows: &[f64],
+) -> Result<Vec<Sample>, ReferenceError> {
+    Ok(points_to_samples(model, rows, run.sample(rows)?))
+}
+
+/// Points taken at `rows` as samples (loads and e_spring from the states, the run's regimes).
+pub(crate) fn points_to_samples(
+    model: &ExpandModel,
+    rows: &[f64],
+    points: Vec<Point>,
+) -> Vec<Sample> {
+    rows.iter()
+        .zip(points)
+        .map(|(&t, p)| sample_row(model, t, p.bodies, &p.flags))
+        .collect()
+}
+
+/// What a model-E run or pair delivers.
+pub(crate) struct Delivered {
+    pub samples: Vec<Sample>,
+    /// Stop events in time order (extrapolated when the samples are).
+    pub events: Vec<StopEvent>,
+    /// Stop pulses (extrapolated when the samples are).
+    pub pulses: Vec<Pulse>,
+    /// Whether the samples are an extrapolation.
+    pub extrapolated: bool,
+}
+
+/// The model-E reference from a run and, for a Richardson pair, the run `ratio` times
+/// coarser: the aligned extrapolation when the two runs' events match, else the run alone
+/// (rows at its own events). Rows at `rows` when given (sorted), else the case's rows at
+/// the delivered tightenings.
+pub(crate) fn deliver(
+    model: &ExpandModel,
+    case: &Case,
+    run: &ExpandRun,
+    coarse: Option<(&ExpandRun, f64)>,
+    rows_s: Option<&[f64]>,
+) -> Result<Delivered, ReferenceError> {
+    let own_rows = |tightenings: &[f64]| rows(case, &model.release_s, tightenings, run.dt_s);
+    if let Some((coarse, ratio)) = coarse
+        && let Some(al) = align(model, run, coarse, ratio)
+    {
+        let rows_s = rows_s.map_or_else(|| own_rows(&al.tightenings()), <[f64]>::to_vec);
+        return Ok(Delivered {
+            samples: extrapolate(model, run, coarse, ratio, &al, &rows_s)?,
+            events: al.events,
+            pulses: al.pulses,
+            extrapolated: true,
+        });
+    }
+    let tightenings: Vec<f64> = run
+        .events
+        .iter()
+        .filter(|e| e.tightening)
+        .map(|e| e.t_s)
+        .collect();
+    let rows_s = rows_s.map_or_else(|| own_rows(&tightenings), <[f64]>::to_vec);
+    Ok(Delivered {
+        samples: samples(model, run, &rows_s)?,
+        events: run.events.clone(),
+        pulses: run.pulses.clone(),
+        extrapolated: false,
+    })
+}
