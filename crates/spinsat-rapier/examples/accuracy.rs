@@ -20,8 +20,9 @@
 //! integral of piecewise cubics through the rows, its peak the largest value of those cubics.
 //! Both trajectories have their pulse rows at the same offsets from their own onsets, so the
 //! quadrature errors cancel in the comparison. NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖,
-//! time-weighted (trapezoid) over the rows at the same instants in both trajectories, the
-//! coupled model being x_ref; "outside the pulse windows" leaves out the rows from 20 µs
+//! time-weighted (trapezoid) over the rows at the same instants in both trajectories and
+//! the dense rows after each pair of matched onsets at the same offset from their onset
+//! (1e-5 s apart), the coupled model being x_ref; "outside the pulse windows" leaves out the rows from 20 µs
 //! before a pulse of either trajectory to 20 µs after its end. e_ω = ω0 − ω0 of the free
 //! flight (the same free flight for both).
 
@@ -170,18 +171,35 @@ fn pulses(scenario: &Scenario, traj: &Trajectory) -> Vec<RowPulse> {
     out
 }
 
-/// Rows of `a` and `b` at the same instants, as index pairs.
-fn common_rows(a: &Trajectory, b: &Trajectory) -> Vec<(usize, usize)> {
+/// Rows of `a` and `b` to compare, as index pairs in time order: the rows at the same
+/// instants, and the dense rows after each pair of matched onsets at the same offset from
+/// their own onset (`onsets`: (onset in a, onset in b)).
+fn paired_rows(
+    a: &Trajectory,
+    b: &Trajectory,
+    onsets: &[(f64, f64)],
+    step: f64,
+) -> Vec<(usize, usize)> {
+    let find = |t: &Trajectory, x: f64| {
+        let i = t.samples.partition_point(|s| s.t_s < x - 1e-9);
+        (i < t.samples.len() && (t.samples[i].t_s - x).abs() <= 1e-9).then_some(i)
+    };
     let mut out = Vec::new();
-    let mut j = 0;
     for (i, s) in a.samples.iter().enumerate() {
-        while j < b.samples.len() && b.samples[j].t_s < s.t_s - 1e-12 {
-            j += 1;
-        }
-        if j < b.samples.len() && (b.samples[j].t_s - s.t_s).abs() <= 1e-12 {
+        if let Some(j) = find(b, s.t_s).filter(|&j| (b.samples[j].t_s - s.t_s).abs() <= 1e-12) {
             out.push((i, j));
         }
     }
+    for &(ta, tb) in onsets {
+        for k in 0..=100 {
+            let off = k as f64 * step;
+            if let (Some(i), Some(j)) = (find(a, ta + off), find(b, tb + off)) {
+                out.push((i, j));
+            }
+        }
+    }
+    out.sort();
+    out.dedup_by_key(|p| p.0);
     out
 }
 
@@ -263,7 +281,13 @@ fn accuracy(
             a.peak_max_rel = a.peak_max_rel.max(((p.peak_n - q.peak_n) / q.peak_n).abs());
         }
     }
-    let rows = common_rows(reference, coupled);
+    let mut onsets = Vec::new();
+    for k in 1..=scenario.ips.count {
+        let r = pr.iter().filter(|p| p.ips == k);
+        let c = pc.iter().filter(|p| p.ips == k);
+        onsets.extend(r.zip(c).map(|(p, q)| (p.onset_s, q.onset_s)));
+    }
+    let rows = paired_rows(reference, coupled, &onsets, 1e-5);
     let t: Vec<f64> = rows
         .iter()
         .map(|&(i, _)| reference.samples[i].t_s)
@@ -308,26 +332,26 @@ fn accuracy(
     }
     a.md_nrmse_outside = nrmse(&t, &outside, &mr, &mc);
     a.fd_nrmse_all = nrmse(&t, &all, &fr, &fc);
-    // e_ω on the common rows, the free flight matched by time (its base-grid rows).
-    let ff_at = |x: f64| -> Vector3<f64> {
-        let i = free_flight
+    // e_ω on the rows at the free flight's instants (its base-grid rows).
+    let ff_at = |x: f64| -> Option<Vector3<f64>> {
+        let i = free_flight.samples.partition_point(|s| s.t_s < x - 1e-12);
+        free_flight
             .samples
-            .partition_point(|s| s.t_s < x - 1e-12)
-            .min(free_flight.samples.len() - 1);
-        free_flight.samples[i].bodies[0].w_rad_s
+            .get(i)
+            .filter(|s| (s.t_s - x).abs() <= 1e-12)
+            .map(|s| s.bodies[0].w_rad_s)
     };
-    let keep: Vec<bool> = t
-        .iter()
-        .map(|&x| {
-            let i = free_flight.samples.partition_point(|s| s.t_s < x - 1e-12);
-            i < free_flight.samples.len() && (free_flight.samples[i].t_s - x).abs() <= 1e-12
-        })
-        .collect();
-    let w = |s: &Sample| s.bodies[0].w_rad_s;
-    let (wr, wc) = (col(reference, &w, 0), col(coupled, &w, 1));
-    let er: Vec<Vector3<f64>> = wr.iter().zip(&t).map(|(w, &x)| w - ff_at(x)).collect();
-    let ec: Vec<Vector3<f64>> = wc.iter().zip(&t).map(|(w, &x)| w - ff_at(x)).collect();
-    a.e_omega_nrmse = nrmse(&t, &keep, &er, &ec);
+    let (mut tw, mut er, mut ec) = (Vec::new(), Vec::new(), Vec::new());
+    for &(i, j) in &rows {
+        let x = reference.samples[i].t_s;
+        if let Some(w) = ff_at(x).filter(|_| (coupled.samples[j].t_s - x).abs() <= 1e-12) {
+            tw.push(x);
+            er.push(reference.samples[i].bodies[0].w_rad_s - w);
+            ec.push(coupled.samples[j].bodies[0].w_rad_s - w);
+        }
+    }
+    let keep = vec![true; tw.len()];
+    a.e_omega_nrmse = nrmse(&tw, &keep, &er, &ec);
     a
 }
 

@@ -1,17 +1,20 @@
 //! Convergence of the rapier reference with the step size, the impulse-joint cross-check,
-//! and the wall time of every case at the default settings.
+//! the default reference's own error against a finer reference, and the wall time of every
+//! case at the default settings.
 //!
 //! ```text
-//! cargo run --release -p spinsat-rapier --example convergence            # everything (~2 min)
+//! cargo run --release -p spinsat-rapier --example convergence            # every part
 //! cargo run --release -p spinsat-rapier --example convergence -- unfold  # one part:
-//!                                                   unfold | expand | impulse | wall
+//!                                           unfold | expand | impulse | default | wall
 //! cargo run --release -p spinsat-rapier --example convergence -- --quick # coarse steps only
 //! ```
+//!
+//! Model E runs use the default pulse refinement (pulse steps dt/1000).
 use std::time::Instant;
 
 use spinsat_rapier::{
     ConvergenceTable, Errors, JointKind, ReferenceSettings, convergence_study, free_flight,
-    simulate, simulate_detailed, trajectory_errors,
+    reference_accuracy, simulate, simulate_detailed, trajectory_errors,
 };
 use spinsat_scenario::{ModelKind, Scenario};
 
@@ -125,6 +128,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     None,
                 );
             }
+        }
+    }
+    if only("default") {
+        println!("\n### The default reference against a finer one\n");
+        println!(
+            "| case | e_ω NRMSE | F_d NRMSE (all, outside pulses) | M_d NRMSE (all, outside pulses) | max Δα (rad) | onset (s) | impulse (rel) | peak (rel) | pulses |"
+        );
+        println!("|---|---:|---:|---:|---:|---:|---:|---:|---|");
+        for case in &scenario.cases {
+            let a = reference_accuracy(&scenario, case)?;
+            if case == &scenario.cases[0] {
+                println!("<!-- {} against {} -->", a.measured, a.against);
+            }
+            println!(
+                "| {} | {:.2e} | {:.2e}, {:.2e} | {:.2e}, {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {}, {} |",
+                case.name,
+                a.e_omega_nrmse,
+                a.fd_nrmse,
+                a.fd_nrmse_outside_pulses,
+                a.md_nrmse,
+                a.md_nrmse_outside_pulses,
+                a.alpha_max_rad,
+                a.onset_max_s,
+                a.impulse_max_rel,
+                a.peak_max_rel,
+                a.pulses,
+                a.pulses_finer
+            );
         }
     }
     if only("wall") {

@@ -303,6 +303,23 @@ fn rms_of(t: &[f64], v: impl Iterator<Item = Vector3<f64>>) -> f64 {
     time_mean(t, &sq).sqrt()
 }
 
+/// NRMSE over the intervals between rows whose both ends are kept.
+pub(crate) fn nrmse_where(t: &[f64], keep: &[bool], a: &[Vector3<f64>], r: &[Vector3<f64>]) -> f64 {
+    let mean = |f: &dyn Fn(usize) -> f64| {
+        let (mut acc, mut span) = (0.0, 0.0);
+        for i in 0..t.len().saturating_sub(1) {
+            if keep[i] && keep[i + 1] {
+                acc += 0.5 * (f(i) + f(i + 1)) * (t[i + 1] - t[i]);
+                span += t[i + 1] - t[i];
+            }
+        }
+        if span > 0.0 { acc / span } else { 0.0 }
+    };
+    let num = mean(&|i| (a[i] - r[i]).norm_squared()).sqrt();
+    let den = mean(&|i| r[i].norm_squared()).sqrt();
+    if den > 0.0 { num / den } else { num }
+}
+
 fn nrmse(t: &[f64], a: &[Vector3<f64>], r: &[Vector3<f64>]) -> f64 {
     let num = rms_of(t, a.iter().zip(r).map(|(a, r)| a - r));
     let den = rms_of(t, r.iter().copied());

@@ -152,6 +152,7 @@ mod run;
 mod schedule;
 mod settings;
 mod simulate;
+mod study;
 mod unfold;
 
 pub use convergence::{
@@ -161,3 +162,4 @@ pub use convergence::{
 pub use run::{Pulse, StopEvent};
 pub use settings::{JointKind, ReferenceError, ReferenceSettings};
 pub use simulate::{Reference, free_flight, simulate, simulate_detailed, simulate_with_progress};
+pub use study::{ReferenceAccuracy, finer_settings, reference_accuracy, reference_accuracy_with};

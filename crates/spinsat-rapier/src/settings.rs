@@ -65,6 +65,16 @@ impl ReferenceSettings {
         }
     }
 
+    /// The same settings with both steps (`dt_s`, `expand_dt_s`) `factor` times smaller;
+    /// the Richardson ratio, the pulse refinement, the substeps and the joints unchanged.
+    pub fn refined(&self, factor: f64) -> Self {
+        ReferenceSettings {
+            dt_s: self.dt_s / factor,
+            expand_dt_s: self.expand_dt_s / factor,
+            ..self.clone()
+        }
+    }
+
     pub(crate) fn validate(&self) -> Result<(), ReferenceError> {
         let positive = |field: &'static str, x: f64| {
             if x.is_finite() && x > 0.0 {

@@ -63,13 +63,28 @@ pub fn simulate_detailed(
     settings: &ReferenceSettings,
     progress: &dyn Fn(f64),
 ) -> Result<Reference, ReferenceError> {
+    simulate_on(scenario, case, settings, None, progress)
+}
+
+/// [`simulate_detailed`] with rows at `rows` (sorted, from 0 to the end of the case) when
+/// given, else the case's own rows.
+pub(crate) fn simulate_on(
+    scenario: &Scenario,
+    case: &Case,
+    settings: &ReferenceSettings,
+    rows: Option<&[f64]>,
+    progress: &dyn Fn(f64),
+) -> Result<Reference, ReferenceError> {
     settings.validate()?;
     check_case(scenario, case)?;
     let ratio = settings.richardson_ratio as f64;
     match case.model {
         ModelKind::Unfold => {
             let model = UnfoldModel::new(scenario, case);
-            let outputs = output_times(case, &model.release_s, settings.dt_s);
+            let outputs = rows.map_or_else(
+                || output_times(case, &model.release_s, settings.dt_s),
+                <[f64]>::to_vec,
+            );
             let kind = settings.joints;
             let sub = settings.substeps;
             if settings.richardson {
@@ -92,7 +107,7 @@ pub fn simulate_detailed(
                 Ok(reference(run.samples.clone(), &run, run.steps, false))
             }
         }
-        ModelKind::Expand => simulate_expand(scenario, case, settings, progress),
+        ModelKind::Expand => simulate_expand(scenario, case, settings, rows, progress),
     }
 }
 
@@ -100,6 +115,7 @@ fn simulate_expand(
     scenario: &Scenario,
     case: &Case,
     settings: &ReferenceSettings,
+    rows: Option<&[f64]>,
     progress: &dyn Fn(f64),
 ) -> Result<Reference, ReferenceError> {
     let ratio = settings.richardson_ratio as f64;
@@ -135,7 +151,7 @@ fn simulate_expand(
         case,
         &run,
         coarse.as_ref().map(|c| (c, ratio)),
-        None,
+        rows,
     )?;
     Ok(Reference {
         trajectory: Trajectory { samples: d.samples },
@@ -237,7 +253,7 @@ pub(crate) fn output_times(case: &Case, release_s: &[f64], dt_s: f64) -> Vec<f64
     times
 }
 
-fn check_case(scenario: &Scenario, case: &Case) -> Result<(), ReferenceError> {
+pub(crate) fn check_case(scenario: &Scenario, case: &Case) -> Result<(), ReferenceError> {
     let n = scenario.ips.count;
     if n == 0 {
         return Err(ReferenceError::BadScenario {

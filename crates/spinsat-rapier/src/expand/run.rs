@@ -23,7 +23,7 @@ use std::collections::VecDeque;
 use spinsat_scenario::BodyState;
 
 use super::events::{Switch, illinois};
-use super::law::connection;
+use super::law::{Connection, connection};
 use super::sim::{ExpandSim, Saved};
 use crate::ReferenceError;
 use crate::model::ExpandModel;
@@ -46,6 +46,87 @@ const STENCIL: usize = 4;
 /// Knots kept behind the current step.
 const KEEP_KNOTS: usize = 64;
 
+/// The steps back from the pulse step to the base step after a stop pulse: N steps growing
+/// geometrically (ratio g) from about h/r_p to h, ending on the base grid at `end_s` —
+/// step lengths about linear in time, over forty decay times of the tie's transient.
+///
+/// Why: symplectic Euler's velocity runs half a step behind its position, so on a taut
+/// tie that whirls with the satellite the stretch rate it sees is off by V·Ω·h/2 (V, Ω the
+/// IPS's speed and whirl rate) and the stretch by −(c_stop/k_stop) times that — both first
+/// order, and removed by the extrapolation as long as they follow the step. Jumping from
+/// the pulse step back to the base step makes the taut tie ring with its stiff transient
+/// (ω_n·h ≈ 0.7 at the coarse step of the default pair, far from the asymptotic regime);
+/// a ramp that is slow against the tie's decay time lets it follow quasi-statically. The
+/// ramp has the same profile in time for both runs of a pair (step ∝ h), so the pair stays
+/// consistent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Ramp {
+    start_s: f64,
+    end_s: f64,
+    first_s: f64,
+    ratio: f64,
+    steps: u32,
+}
+
+impl Ramp {
+    /// The ramp from `start_s` to the first base-grid point `length_s` later; `None` when
+    /// there is nothing to ramp.
+    fn new(start_s: f64, clock: &Clock, fine: &Clock, length_s: f64) -> Option<Ramp> {
+        let h = clock.dt_s;
+        let refine = h / fine.dt_s;
+        let end_s = ((start_s + length_s) / h).ceil() * h;
+        let d = end_s - start_s;
+        if refine < 1.5 || d < 3.0 * h {
+            return None;
+        }
+        let g0 = d / (d - h);
+        let steps = (1.0 + (refine.ln() / g0.ln()).round()).max(2.0) as u32;
+        // Σ of the N steps ending with h: h(1 − g⁻ᴺ)/(1 − 1/g) = d, decreasing in g.
+        let sum = |g: f64| h * (1.0 - g.powi(-(steps as i32))) / (1.0 - 1.0 / g);
+        if sum(1.0 + 1e-12) <= d {
+            return None;
+        }
+        let (mut lo, mut hi) = (1.0 + 1e-12, 2.0);
+        while sum(hi) > d {
+            hi *= 2.0;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if sum(mid) > d { lo = mid } else { hi = mid }
+        }
+        let ratio = 0.5 * (lo + hi);
+        Some(Ramp {
+            start_s,
+            end_s,
+            first_s: h * ratio.powi(1 - steps as i32),
+            ratio,
+            steps,
+        })
+    }
+
+    /// End of the ramp step that starts at or after `t_s`.
+    fn next_end(&self, t_s: f64, tol_s: f64) -> f64 {
+        let g = self.ratio;
+        // t_i = start + first·(gⁱ − 1)/(g − 1).
+        let i = (((t_s + tol_s - self.start_s) * (g - 1.0) / self.first_s + 1.0).ln() / g.ln())
+            .floor()
+            .max(0.0) as u32
+            + 1;
+        let mut i = i.min(self.steps);
+        let at = |i: u32| {
+            if i >= self.steps {
+                self.end_s
+            } else {
+                self.start_s + self.first_s * (g.powi(i as i32) - 1.0) / (g - 1.0)
+            }
+        };
+        while i < self.steps && at(i) <= t_s + tol_s {
+            i += 1;
+        }
+        at(i)
+    }
+}
+
 /// What a run computed at one instant: the body states and the run's own regime there
 /// (at an event instant: just after the event).
 #[derive(Clone, Debug, PartialEq)]
@@ -59,6 +140,7 @@ pub(crate) struct Point {
 #[derive(Clone)]
 struct Checkpoint {
     t_s: f64,
+    ramp: Option<Ramp>,
     steps: u64,
     flags: RowFlags,
     pulse_until_s: Vec<f64>,
@@ -122,6 +204,8 @@ struct Stepper<'m, 'p> {
     pulses: Vec<Pulse>,
     steps: u64,
     knots: VecDeque<Knot>,
+    /// The ramp back to the base step after the last pulse, while it lasts.
+    ramp: Option<Ramp>,
     /// Segment of the next step.
     seg: u64,
     /// The last interpolated sample had fewer knots before it than it wanted because the
@@ -152,6 +236,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
             pulses: Vec::new(),
             steps: 0,
             knots: VecDeque::new(),
+            ramp: None,
             seg: 0,
             starved: false,
             recorder: None,
@@ -224,6 +309,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
     fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
             t_s: self.t_s,
+            ramp: self.ramp,
             steps: self.steps,
             flags: self.sim.flags.clone(),
             pulse_until_s: self.pulse_until_s.clone(),
@@ -248,6 +334,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
         self.sim.restore(&ck.saved);
         self.sim.flags = ck.flags.clone();
         self.t_s = ck.t_s;
+        self.ramp = ck.ramp;
         self.steps = ck.steps;
         self.pulse_until_s = ck.pulse_until_s.clone();
         self.pulses.clear();
@@ -312,8 +399,18 @@ impl<'m, 'p> Stepper<'m, 'p> {
             .fold(f64::INFINITY, f64::min);
         let hard = next_release.min(next_window_end).min(self.end_s);
         let in_pulse = self.in_pulse();
+        if in_pulse || self.ramp.is_some_and(|r| t_s >= r.end_s - tol) {
+            self.ramp = None;
+        }
         let t_next = if in_pulse {
             self.fine_clock.next_end(t_s, hard)
+        } else if let Some(ramp) = self.ramp {
+            let next = ramp.next_end(t_s, tol);
+            if hard <= next + tol && hard > t_s + tol {
+                hard
+            } else {
+                next
+            }
         } else {
             self.clock.next_end(t_s, hard)
         };
@@ -330,14 +427,18 @@ impl<'m, 'p> Stepper<'m, 'p> {
         self.sim.step(h_full);
         self.steps += 1;
 
-        // Did a tie switch within the step? Locate the earliest switch.
+        // Did a tie switch within the step? Locate the earliest switch. (The switching
+        // functions and the pulse bookkeeping read only the tie's stretch and its tension if
+        // taut, which do not depend on the regime.)
         let after = self.sim.bodies();
+        let mut ends: Vec<Option<Connection>> = (0..n)
+            .map(|k| switches[k].map(|_| connection(model, k, &after[0], &after[k + 1], true)))
+            .collect();
         let hits: Vec<usize> = (0..n)
             .filter(|&k| {
-                switches[k].is_some_and(|s| {
-                    let c = connection(model, k, &after[0], &after[k + 1], taut_before[k]);
-                    s.value(&c) > 0.0
-                })
+                switches[k]
+                    .zip(ends[k].as_ref())
+                    .is_some_and(|(s, c)| s.value(c) > 0.0)
             })
             .collect();
         let mut h_taken = h_full;
@@ -372,11 +473,22 @@ impl<'m, 'p> Stepper<'m, 'p> {
             self.sim.step(h_taken);
             self.steps += 1;
         }
-        let after = self.sim.bodies();
+        let after = if event.is_some() {
+            let after = self.sim.bodies();
+            for (k, end) in ends.iter_mut().enumerate() {
+                if end.is_some() {
+                    *end = Some(connection(model, k, &after[0], &after[k + 1], true));
+                }
+            }
+            after
+        } else {
+            after
+        };
         // Tension impulse (trapezoid) of the open pulses over this step.
         for k in 0..n {
-            if let (Some(i), Some(c0)) = (self.open_pulse[k], conns[k].as_ref()) {
-                let c1 = connection(model, k, &after[0], &after[k + 1], true);
+            if let (Some(i), Some(c0), Some(c1)) =
+                (self.open_pulse[k], conns[k].as_ref(), ends[k].as_ref())
+            {
                 let p = &mut self.pulses[i];
                 p.impulse_n_s += 0.5 * (c0.tension_n + c1.tension_if_taut_n.max(0.0)) * h_taken;
                 p.peak_n = p.peak_n.max(c1.tension_if_taut_n);
@@ -434,7 +546,13 @@ impl<'m, 'p> Stepper<'m, 'p> {
         }
         // A new segment starts here at an event, a release or a change of the step size.
         let seg_in = self.seg;
-        if event.is_some() || self.releases_due(t_new) || self.in_pulse() != in_pulse {
+        let in_pulse_next = self.in_pulse();
+        if in_pulse && !in_pulse_next {
+            // Forty decay times of the tie's transient (the pulse window is ten).
+            let length_s = 4.0 * self.pulse_window_s;
+            self.ramp = Ramp::new(t_new, &self.clock, &self.fine_clock, length_s);
+        }
+        if event.is_some() || self.releases_due(t_new) || in_pulse_next != in_pulse {
             self.seg += 1;
         }
         self.push_knot_with(after, seg_in, event.is_some() && h_taken < h_full);
