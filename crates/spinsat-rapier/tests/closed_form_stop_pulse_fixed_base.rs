@@ -5,12 +5,15 @@
 //! root of it, and every pulse's impulse ∫T dt = k∫x dt + c Δx with ∫x dt from the phase's
 //! momentum balance. Oracle for the event location and the pulse resolution: the tightening
 //! instant, the onset tension c_stop·ẋ (the peak), the impulse and the slackening instant,
-//! each converging at first order in the pulse step.
+//! each converging at first order in the pulse step; and, at the default settings, the
+//! delivered trajectory itself: its row at every tightening and the tension recomputed
+//! from its states at every row of the pulse.
 
 mod common;
 
+use nalgebra::UnitQuaternion;
 use spinsat_rapier::{ReferenceSettings, simulate_detailed};
-use spinsat_scenario::Scenario;
+use spinsat_scenario::{Sample, Scenario};
 
 const M: f64 = 2.0;
 
@@ -59,6 +62,32 @@ struct Pulse {
     t_slack_s: f64,
     impulse_n_s: f64,
     peak_n: f64,
+    /// (x, ẋ) at the tightening.
+    onset: (f64, f64),
+}
+
+impl Pulse {
+    /// The stop tension τ after the tightening.
+    fn tension_n(&self, scenario: &Scenario, tau: f64) -> f64 {
+        let e = &scenario.expand;
+        let (ks, cs) = (e.stop_stiffness_n_per_m, e.stop_damping_n_s_per_m);
+        let (kt, ct) = (e.stiffness[(0, 0)] + ks, e.damping[(0, 0)] + cs);
+        let (x, v) = flow(kt, ct, self.onset.0, self.onset.1, tau);
+        ks * x + cs * v
+    }
+}
+
+/// The stop tension of IPS k (0-based) recomputed from a row's states, if taut.
+fn row_tension_n(scenario: &Scenario, k: usize, s: &Sample) -> f64 {
+    let e = &scenario.expand;
+    let (sat, ips) = (&s.bodies[0], &s.bodies[k + 1]);
+    let q0 = UnitQuaternion::from_quaternion(sat.q);
+    let a = scenario.expand_tie_point_m(k);
+    let u = ips.r_m - (sat.r_m + q0 * a);
+    let v_a = sat.v_m_s + q0 * sat.w_rad_s.cross(&a);
+    let delta = u.norm() - e.tie_length_m;
+    let rate = (u / u.norm()).dot(&(ips.v_m_s - v_a));
+    e.stop_stiffness_n_per_m * delta + e.stop_damping_n_s_per_m * rate
 }
 
 fn closed_form(scenario: &Scenario) -> Pulse {
@@ -83,13 +112,16 @@ fn closed_form(scenario: &Scenario) -> Pulse {
         t_slack_s: t1 + tau,
         impulse_n_s: ks * integral_x + cs * (x2 - x1),
         peak_n,
+        onset: (x1, v1),
     }
 }
 
-/// Worst relative errors (impulse, peak) and absolute (tightening instant, pulse duration) over the
-/// three IPS' first pulses, at pulse refinement `refine` (a single run at 1e-5 s, or the
-/// Richardson pair 1e-4 / 1e-5 s).
-fn errors(scenario: &Scenario, refine: usize, richardson: bool) -> [f64; 4] {
+/// Worst relative errors (impulse, peak) and absolute (tightening instant, pulse duration)
+/// over the three IPS' first pulses, at pulse refinement `refine` (a single run at 1e-5 s,
+/// or the Richardson pair 1e-4 / 1e-5 s); then, of the delivered trajectory, the worst
+/// error of the row at the tightening (s) and of the tension at the pulse rows (relative
+/// to the peak).
+fn errors(scenario: &Scenario, refine: usize, richardson: bool) -> [f64; 6] {
     let exact = closed_form(scenario);
     let case = common::short_case(scenario, "expand-te0.01", 0.27);
     let settings = ReferenceSettings {
@@ -99,7 +131,8 @@ fn errors(scenario: &Scenario, refine: usize, richardson: bool) -> [f64; 4] {
     };
     let r = simulate_detailed(scenario, &case, &settings, &|_| {}).expect("runs");
     let releases = case.release_times_s(scenario.ips.count);
-    let mut worst = [0.0f64; 4];
+    let mut worst = [0.0f64; 6];
+    let rows = &r.trajectory.samples;
     for k in 1..=scenario.ips.count {
         let p = r
             .pulses
@@ -112,6 +145,20 @@ fn errors(scenario: &Scenario, refine: usize, richardson: bool) -> [f64; 4] {
         worst[2] = worst[2].max((p.t_start_s - t0 - exact.t_tight_s).abs());
         let duration = exact.t_slack_s - exact.t_tight_s;
         worst[3] = worst[3].max((p.t_end_s - p.t_start_s - duration).abs());
+        // The delivered rows: one at the tightening (the first taut row), then the pulse.
+        let on = t0 + exact.t_tight_s;
+        let first = rows
+            .iter()
+            .position(|s| s.t_s >= on - 1e-6 && row_tension_n(scenario, k - 1, s) > 0.0)
+            .expect("a taut row");
+        worst[4] = worst[4].max((rows[first].t_s - on).abs());
+        for s in rows
+            .iter()
+            .filter(|s| s.t_s >= p.t_start_s && s.t_s < p.t_end_s.min(t0 + exact.t_slack_s))
+        {
+            let d = row_tension_n(scenario, k - 1, s) - exact.tension_n(scenario, s.t_s - on);
+            worst[5] = worst[5].max(d.abs() / exact.peak_n);
+        }
     }
     worst
 }
@@ -160,4 +207,23 @@ fn closed_form_stop_pulse_fixed_base() {
             "default {default:?} vs plain {fine:?}"
         );
     }
+    println!("plain 1e-5 s: {fine:?}\ndefault: {default:?}");
+    // The extrapolation itself: second order.
+    assert!(default[0] < 1e-7 && default[1] < 1e-7, "{default:?}");
+    assert!(default[2] < 2e-8 && default[3] < 1e-10, "{default:?}");
+    // What the default delivers: its row at the tightening is at the extrapolated instant
+    // (the plain run's at its own, microseconds off), and the tension recomputed from the
+    // states of every pulse row follows the closed form to the tightening error times the
+    // tension's rate (≈ 3e8 N/s at the onset: 2e-8 s ↔ 1.5e-4 of the peak).
+    assert!(
+        default[4] < 2e-8,
+        "tightening row off by {:e} s",
+        default[4]
+    );
+    assert!(
+        default[5] < 1e-4,
+        "pulse rows' tension off by {:e} of the peak",
+        default[5]
+    );
+    assert!(fine[4] > 1e-7 && fine[5] > 1e-2, "{fine:?}");
 }

@@ -40,90 +40,70 @@ const MAX_CHECKPOINTS: usize = 1 << 16;
 /// Steps between checkpoints to start with (a replay walks at most about twice this).
 const CHECKPOINT_SPACING: u64 = 16;
 
-/// Knots of the interpolant of a row: a cubic.
+/// Knots of the interpolant of a row: a cubic (a quintic measured no better).
 const STENCIL: usize = 4;
 
 /// Knots kept behind the current step.
 const KEEP_KNOTS: usize = 64;
 
-/// The steps back from the pulse step to the base step after a stop pulse: N steps growing
-/// geometrically (ratio g) from about h/r_p to h, ending on the base grid at `end_s` —
-/// step lengths about linear in time, over forty decay times of the tie's transient.
+/// The steps back from the pulse step to the base step after a stop pulse, ending on the
+/// base grid: N steps of lengths h·(1 − λ(1 − ψ(i/N))), ψ(u) = ε^((1−u)²) with ε = 1/r_p —
+/// growing geometrically from about the pulse step, then levelling off so that the last
+/// steps join the base step without a kink; λ ≈ 1 makes them end on the grid.
 ///
 /// Why: symplectic Euler's velocity runs half a step behind its position, so on a taut
 /// tie that whirls with the satellite the stretch rate it sees is off by V·Ω·h/2 (V, Ω the
 /// IPS's speed and whirl rate) and the stretch by −(c_stop/k_stop) times that — both first
-/// order, and removed by the extrapolation as long as they follow the step. Jumping from
-/// the pulse step back to the base step makes the taut tie ring with its stiff transient
-/// (ω_n·h ≈ 0.7 at the coarse step of the default pair, far from the asymptotic regime);
-/// a ramp that is slow against the tie's decay time lets it follow quasi-statically. The
-/// ramp has the same profile in time for both runs of a pair (step ∝ h), so the pair stays
-/// consistent.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// order, and removed by the extrapolation as long as they follow the step smoothly.
+/// Jumping from the pulse step back to the base step (or ending a ramp with a kink) makes
+/// the taut tie ring with its stiff transient (ω_n·h ≈ 0.7 at the coarse step of the
+/// default pair, far from the asymptotic regime); a ramp that is slow against the tie's
+/// decay time and smooth at its end lets it follow. The ramp has the same profile in time
+/// for both runs of a pair (step ∝ h), so the pair stays consistent.
+#[derive(Clone, Debug, PartialEq)]
 struct Ramp {
-    start_s: f64,
     end_s: f64,
-    first_s: f64,
-    ratio: f64,
-    steps: u32,
+    /// End of every step of the ramp, the last one `end_s`.
+    ends_s: std::sync::Arc<[f64]>,
 }
 
 impl Ramp {
-    /// The ramp from `start_s` to the first base-grid point `length_s` later; `None` when
-    /// there is nothing to ramp.
+    /// The ramp from `start_s` to the first base-grid point at least `length_s` later;
+    /// `None` when there is nothing to ramp.
     fn new(start_s: f64, clock: &Clock, fine: &Clock, length_s: f64) -> Option<Ramp> {
         let h = clock.dt_s;
-        let refine = h / fine.dt_s;
+        let eps = fine.dt_s / h;
         let end_s = ((start_s + length_s) / h).ceil() * h;
         let d = end_s - start_s;
-        if refine < 1.5 || d < 3.0 * h {
+        if eps > 0.5 || d < 3.0 * h {
             return None;
         }
-        let g0 = d / (d - h);
-        let steps = (1.0 + (refine.ln() / g0.ln()).round()).max(2.0) as u32;
-        // Σ of the N steps ending with h: h(1 − g⁻ᴺ)/(1 − 1/g) = d, decreasing in g.
-        let sum = |g: f64| h * (1.0 - g.powi(-(steps as i32))) / (1.0 - 1.0 / g);
-        if sum(1.0 + 1e-12) <= d {
-            return None;
+        let psi = |u: f64| eps.powf((1.0 - u) * (1.0 - u));
+        // Σ h_i = N h − λ h Σ(1 − ψ) = d; the smallest N with λ ≤ 1.
+        let deficit = |n: usize| (0..n).map(|i| 1.0 - psi(i as f64 / n as f64)).sum::<f64>();
+        let mut n = (d / h).ceil() as usize;
+        while (n as f64) * h - h * deficit(n) < d {
+            n += 1;
         }
-        let (mut lo, mut hi) = (1.0 + 1e-12, 2.0);
-        while sum(hi) > d {
-            hi *= 2.0;
-        }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if sum(mid) > d { lo = mid } else { hi = mid }
-        }
-        let ratio = 0.5 * (lo + hi);
+        let lambda = (n as f64 * h - d) / (h * deficit(n));
+        let mut t = start_s;
+        let mut ends: Vec<f64> = (0..n)
+            .map(|i| {
+                t += h * (1.0 - lambda * (1.0 - psi(i as f64 / n as f64)));
+                t
+            })
+            .collect();
+        *ends.last_mut()? = end_s;
         Some(Ramp {
-            start_s,
             end_s,
-            first_s: h * ratio.powi(1 - steps as i32),
-            ratio,
-            steps,
+            ends_s: ends.into(),
         })
     }
 
-    /// End of the ramp step that starts at or after `t_s`.
+    /// End of the ramp step that starts at `t_s`.
     fn next_end(&self, t_s: f64, tol_s: f64) -> f64 {
-        let g = self.ratio;
-        // t_i = start + first·(gⁱ − 1)/(g − 1).
-        let i = (((t_s + tol_s - self.start_s) * (g - 1.0) / self.first_s + 1.0).ln() / g.ln())
-            .floor()
-            .max(0.0) as u32
-            + 1;
-        let mut i = i.min(self.steps);
-        let at = |i: u32| {
-            if i >= self.steps {
-                self.end_s
-            } else {
-                self.start_s + self.first_s * (g.powi(i as i32) - 1.0) / (g - 1.0)
-            }
-        };
-        while i < self.steps && at(i) <= t_s + tol_s {
-            i += 1;
-        }
-        at(i)
+        let i = self.ends_s.partition_point(|&e| e <= t_s + tol_s);
+        self.ends_s.get(i).copied().unwrap_or(self.end_s)
     }
 }
 
@@ -208,8 +188,8 @@ struct Stepper<'m, 'p> {
     ramp: Option<Ramp>,
     /// Segment of the next step.
     seg: u64,
-    /// The last interpolated sample had fewer knots before it than it wanted because the
-    /// replay started right before it.
+    /// The last interpolated sample used the first knot of a replay, which may not be the
+    /// first of its segment: the full run may have had other knots there.
     starved: bool,
     recorder: Option<Recorder<'p>>,
 }
@@ -309,7 +289,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
     fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
             t_s: self.t_s,
-            ramp: self.ramp,
+            ramp: self.ramp.clone(),
             steps: self.steps,
             flags: self.sim.flags.clone(),
             pulse_until_s: self.pulse_until_s.clone(),
@@ -334,7 +314,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
         self.sim.restore(&ck.saved);
         self.sim.flags = ck.flags.clone();
         self.t_s = ck.t_s;
-        self.ramp = ck.ramp;
+        self.ramp = ck.ramp.clone();
         self.steps = ck.steps;
         self.pulse_until_s = ck.pulse_until_s.clone();
         self.pulses.clear();
@@ -399,12 +379,12 @@ impl<'m, 'p> Stepper<'m, 'p> {
             .fold(f64::INFINITY, f64::min);
         let hard = next_release.min(next_window_end).min(self.end_s);
         let in_pulse = self.in_pulse();
-        if in_pulse || self.ramp.is_some_and(|r| t_s >= r.end_s - tol) {
+        if in_pulse || self.ramp.as_ref().is_some_and(|r| t_s >= r.end_s - tol) {
             self.ramp = None;
         }
         let t_next = if in_pulse {
             self.fine_clock.next_end(t_s, hard)
-        } else if let Some(ramp) = self.ramp {
+        } else if let Some(ramp) = &self.ramp {
             let next = ramp.next_end(t_s, tol);
             if hard <= next + tol && hard > t_s + tol {
                 hard
@@ -622,44 +602,53 @@ impl<'m, 'p> Stepper<'m, 'p> {
             self.prepare();
             self.advance()?;
         }
-        // A step cut short to end on an event is a partial step: where a tie is taut (stiff,
-        // with symplectic Euler's staggered velocity) its end is off the run's smooth
-        // trajectory by the partial step's O(τ²a), a tension error of order (ω_n τ)²·T. Rows
-        // before such an event come from the regular steps.
-        let mut members: Vec<&Knot> = self
+        let members: Vec<&Knot> = self
             .knots
             .iter()
             .filter(|k| k.seg_in == seg || k.seg_out == seg)
             .collect();
-        if let Some(last) = members.last()
-            && last.cut
-            && last.seg_in == seg
-            && members.len() > 2
-        {
-            members.pop();
-        }
-        let pos = members.partition_point(|k| k.t_s < t_s);
-        self.starved = pos < STENCIL / 2 && members.first().is_some_and(|k| k.seg_in == u64::MAX);
-        let lo = pos
-            .saturating_sub(STENCIL / 2)
-            .min(members.len().saturating_sub(STENCIL));
-        let mut nodes: Vec<&Knot> = Vec::with_capacity(STENCIL);
-        for k in &members[lo..(lo + STENCIL).min(members.len())] {
-            // A step shortened to next to nothing (a hard stop or an event within a hair of
-            // a grid point) gives two knots at almost one instant: keep one.
-            if let Some(prev) = nodes.last()
-                && k.t_s - prev.t_s <= 1e-6 * self.fine_clock.dt_s
-            {
-                continue;
-            }
-            nodes.push(k);
-        }
+        let nodes = stencil(members, t_s, seg, 1e-6 * self.fine_clock.dt_s);
+        // The first knot of a replay, whose segment may have begun before it.
+        self.starved = nodes.first().is_some_and(|k| k.seg_in == u64::MAX);
         Ok(Point {
             t_s,
             bodies: interpolate(&nodes, t_s),
             flags,
         })
     }
+}
+
+/// The knots a row at `t_s` is interpolated from, out of the knots of its segment `seg`
+/// (in time order): the [`STENCIL`] nearest, as centred as the segment allows.
+fn stencil(mut members: Vec<&Knot>, t_s: f64, seg: u64, tiny_s: f64) -> Vec<&Knot> {
+    // A step cut short to end on an event is a partial step: where a tie is taut (stiff,
+    // with symplectic Euler's staggered velocity) its end is off the run's smooth
+    // trajectory by the partial step's O(τ²a), a tension error of order (ω_n τ)²·T. Rows
+    // before such an event come from the regular steps.
+    if let Some(last) = members.last()
+        && last.cut
+        && last.seg_in == seg
+        && last.t_s > t_s
+        && members.len() > 2
+    {
+        members.pop();
+    }
+    let pos = members.partition_point(|k| k.t_s < t_s);
+    let lo = pos
+        .saturating_sub(STENCIL / 2)
+        .min(members.len().saturating_sub(STENCIL));
+    let mut nodes: Vec<&Knot> = Vec::with_capacity(STENCIL);
+    for k in &members[lo..(lo + STENCIL).min(members.len())] {
+        // A step shortened to next to nothing (a hard stop or an event within a hair of a
+        // grid point) gives two knots at almost one instant: keep one.
+        if let Some(prev) = nodes.last()
+            && k.t_s - prev.t_s <= tiny_s
+        {
+            continue;
+        }
+        nodes.push(k);
+    }
+    nodes
 }
 
 /// Lagrange interpolation of every component of the body states at `t_s`; quaternions
@@ -776,9 +765,11 @@ impl ExpandRun<'_> {
                 st.resume(&self.checkpoints[last]);
                 started = true;
             }
+            let mut from = last;
             let mut point = st.sample_at(t)?;
-            if st.starved && last > 0 {
-                st.resume(&self.checkpoints[last - 1]);
+            while st.starved && from > 0 {
+                from -= 1;
+                st.resume(&self.checkpoints[from]);
                 point = st.sample_at(t)?;
             }
             out.push(point);
@@ -812,6 +803,83 @@ mod tests {
         let replayed = run.sample(&times).unwrap();
         for (a, b) in during.iter().zip(&replayed) {
             assert_eq!(a, b, "at {} s", a.t_s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod interpolation_tests {
+    use super::*;
+    use spinsat_scenario::Scenario;
+
+    /// Worst errors of the rows interpolated as the sampler does at a knot, from the other
+    /// knots of its segment — a row two steps away from its nearest knots, against what the
+    /// run computed there: (position, m; velocity, relative; tension of a taut tie,
+    /// relative), in the slack flight, the pulses, the ramps and the taut whirl.
+    fn leave_one_out(dt_s: f64, end_s: f64) -> (f64, f64, f64) {
+        let scenario = Scenario::paper();
+        let case = scenario.case("expand-te0.01").unwrap().clone();
+        let m = ExpandModel::new(&scenario, &case);
+        let mut st = Stepper::new(&m, dt_s, 1000, end_s);
+        let (mut dr, mut dv, mut dt) = (0.0f64, 0.0f64, 0.0f64);
+        loop {
+            st.prepare();
+            if st.at_end() {
+                break;
+            }
+            st.advance().unwrap();
+            let n = st.knots.len();
+            if n < 5 {
+                continue;
+            }
+            // The knot two steps back, once two more of its segment follow it.
+            let mid = &st.knots[n - 3];
+            let seg = mid.seg_in;
+            if mid.seg_out != seg || st.knots[n - 1].seg_in != seg {
+                continue;
+            }
+            let members: Vec<&Knot> = st
+                .knots
+                .iter()
+                .enumerate()
+                .filter(|&(i, k)| i != n - 3 && (k.seg_in == seg || k.seg_out == seg))
+                .map(|(_, k)| k)
+                .collect();
+            let nodes = stencil(members, mid.t_s, seg, 1e-9 * dt_s);
+            if nodes.len() < STENCIL {
+                continue;
+            }
+            let got = interpolate(&nodes, mid.t_s);
+            for (k, (a, b)) in got.iter().zip(&mid.bodies).enumerate() {
+                dr = dr.max((a.r_m - b.r_m).norm());
+                dv = dv.max((a.v_m_s - b.v_m_s).norm() / b.v_m_s.norm().max(1.0));
+                if k > 0 && mid.flags.taut[k - 1] {
+                    let t = |x: &[BodyState]| {
+                        connection(&m, k - 1, &x[0], &x[k], true).tension_if_taut_n
+                    };
+                    let (ta, tb) = (t(&got), t(&mid.bodies));
+                    dt = dt.max((ta - tb).abs() / tb.abs().max(1.0));
+                }
+            }
+        }
+        (dr, dv, dt)
+    }
+
+    #[test]
+    fn interpolated_rows_are_what_the_run_computed() {
+        // Bars: a leave-one-out row is two steps from its nearest knots, so its error is
+        // about 7 times a row's between two knots (the cubic's error ∝ Π|t − t_i|). The fine
+        // run of the default pair: positions to 1e-13 of their metre, velocities to 1e-9;
+        // the tie's tension, k_stop = 1e8 N/m times the stretch, to 1e-7. The coarse run
+        // (weight 1/9 in the extrapolation) to 1e-4 of the tension, where its stiff tie
+        // (ω_n·h ≈ 0.7) is least smooth — the end of a ramp.
+        for (dt_s, bars) in [(1e-5, [1e-11, 1e-8, 1e-7]), (1e-4, [1e-9, 1e-6, 1e-4])] {
+            let (dr, dv, dt) = leave_one_out(dt_s, 0.15);
+            println!("dt {dt_s:e}: position {dr:.2e} m, velocity {dv:.2e}, tension {dt:.2e}");
+            assert!(
+                dr < bars[0] && dv < bars[1] && dt < bars[2],
+                "{dt_s:e}: {dr:e} {dv:e} {dt:e}"
+            );
         }
     }
 }
