@@ -1,7 +1,8 @@
-//! The trajectory contract of SPEC §6 on the reference's output: strictly increasing time
-//! on the case's base grid plus the event rows (after each release and each tightening, so
-//! that every stop pulse is resolved by ≥ 20 rows); at an event instant the row holds the
-//! value just after the event (the tension jumps to c_stop·δ̇); body states as specified;
+//! The trajectory contract (docs/physics.md §6, docs/format.md) on the reference's output:
+//! strictly increasing time on the case's base grid plus the event rows (after each release
+//! and each tightening, so that every stop pulse is resolved by ≥ 20 rows); at an event
+//! instant the row holds the value just after the event (the tension jumps to c_stop·δ̇);
+//! the tightenings listed are the extrapolated ones, each with its row; body states as specified;
 //! the CSV written and read back bit for bit; the disturbance identity F_d = R0ᵀ m0 a0
 //! against finite differences of the satellite's own velocity.
 
@@ -9,10 +10,26 @@ mod common;
 
 use nalgebra::UnitQuaternion;
 use spinsat_rapier::{ReferenceSettings, simulate, simulate_detailed};
-use spinsat_scenario::{Scenario, Trajectory};
+use spinsat_scenario::{Sample, Scenario, Trajectory};
 
 fn has(times: &[f64], t: f64) -> bool {
     times.iter().any(|&x| (x - t).abs() < 1e-12)
+}
+
+/// Stretch δ and tension k_stop δ + c_stop δ̇ of the tie of IPS k (0-based) at a row.
+fn tie(scenario: &Scenario, k: usize, s: &Sample) -> (f64, f64) {
+    let e = &scenario.expand;
+    let (sat, ips) = (&s.bodies[0], &s.bodies[k + 1]);
+    let q0 = UnitQuaternion::from_quaternion(sat.q);
+    let a = scenario.expand_tie_point_m(k);
+    let u = ips.r_m - (sat.r_m + q0 * a);
+    let v_a = sat.v_m_s + q0 * sat.w_rad_s.cross(&a);
+    let delta = u.norm() - e.tie_length_m;
+    let rate = (u / u.norm()).dot(&(ips.v_m_s - v_a));
+    (
+        delta,
+        e.stop_stiffness_n_per_m * delta + e.stop_damping_n_s_per_m * rate,
+    )
 }
 
 #[test]
@@ -38,12 +55,12 @@ fn expand_rows_resolve_every_pulse() {
             assert!(has(&times, e), "release row {e} missing");
         }
     }
-    // `events` are the located instants of the run that decides the rows (`pulses` hold the
-    // extrapolated ones, a few µs away).
+    // `events` and `pulses` are the extrapolated instants, and the trajectory has a row at
+    // every tightening.
     let tightenings: Vec<_> = r.events.iter().filter(|e| e.tightening).collect();
     assert!(tightenings.len() >= 3 && tightenings.len() == r.pulses.len());
     for (e, p) in tightenings.iter().zip(&r.pulses) {
-        assert!(e.ips == p.ips && (e.t_s - p.t_start_s).abs() < 1e-5);
+        assert!(e.ips == p.ips && e.t_s == p.t_start_s, "{e:?} {p:?}");
         let rows = times
             .iter()
             .filter(|&&t| t >= p.t_start_s && t <= p.t_end_s)
@@ -54,13 +71,25 @@ fn expand_rows_resolve_every_pulse() {
             p.ips,
             p.t_start_s
         );
-        // The row at the tightening holds the value just after it: the onset tension.
-        let i = times
-            .iter()
-            .position(|&t| (t - e.t_s).abs() < 1e-12)
-            .expect("event row");
+        // The rows after it are event_step_s apart from it.
+        for j in 1..20 {
+            let t = e.t_s + j as f64 * case.event_step_s.unwrap();
+            assert!(has(&times, t), "row {t} after the tightening at {}", e.t_s);
+        }
+        // The row at the tightening holds the value just after it: the tie is at its taut
+        // length (δ = 0: the extrapolation of the two runs' δ = 0 at their own tightenings)
+        // and carries the onset tension, a jump in F_d.
+        let i = times.iter().position(|&t| t == e.t_s).expect("event row");
         let before = &r.trajectory.samples[i - 1];
         let at = &r.trajectory.samples[i];
+        let (delta, tension) = tie(&scenario, e.ips - 1, at);
+        assert!(delta.abs() < 1e-10, "δ = {delta:e} m at the tightening row");
+        assert!(
+            (tension - e.tension_n).abs() < 1e-6 * e.tension_n && tension > 0.9 * p.peak_n,
+            "tension {tension} N at the row, {} N at the event, peak {} N",
+            e.tension_n,
+            p.peak_n
+        );
         let jump = (at.fd_n - before.fd_n).norm();
         assert!(
             jump > 0.9 * p.peak_n,

@@ -394,3 +394,124 @@ pub(crate) fn deliver(
         extrapolated: false,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expand::law::connection;
+    use crate::expand::run;
+    use crate::run::body_state;
+    use spinsat_scenario::Scenario;
+
+    fn model() -> (Case, ExpandModel) {
+        let scenario = Scenario::paper();
+        let mut case = scenario.case("expand-te0.01").unwrap().clone();
+        case.end_s = 0.114;
+        let m = ExpandModel::new(&scenario, &case);
+        (case, m)
+    }
+
+    #[test]
+    fn the_time_maps_align_every_event_and_stay_consistent() {
+        let (_, m) = model();
+        let (fine, _) = run(&m, 1e-5, 100, 0.114, &[], &|_| {}).unwrap();
+        let (coarse, _) = run(&m, 1e-4, 100, 0.114, &[], &|_| {}).unwrap();
+        let al = align(&m, &fine, &coarse, 10.0).expect("the pair matches");
+        assert!(al.tightenings().len() >= 3, "{:?}", al.events);
+        // Every extrapolated event maps onto each run's own event, exactly.
+        for (k, e) in (1..=m.n).flat_map(|k| {
+            let f: Vec<_> = fine.events.iter().filter(move |e| e.ips == k).collect();
+            let c: Vec<_> = coarse.events.iter().filter(move |e| e.ips == k).collect();
+            f.into_iter().zip(c).map(move |x| (k, x))
+        }) {
+            let t = combine(e.0.t_s, e.1.t_s, 10.0);
+            assert_eq!(al.map(t, Run::Fine), e.0.t_s, "IPS {k}");
+            assert_eq!(al.map(t, Run::Coarse), e.1.t_s, "IPS {k}");
+            // Just after it the regime is the event's, just before the one before.
+            let taut = |t: f64| al.flags(t).taut[k - 1];
+            assert!(taut(t) == e.0.tightening && taut(t - 1e-9) != e.0.tightening);
+        }
+        // Between nodes: monotone, and r·s_fine − s_coarse = 0 (the shifts cancel).
+        let mut last = (-1.0, -1.0);
+        for i in 0..=11_400 {
+            let t = i as f64 * 1e-5;
+            let (f, c) = (al.map(t, Run::Fine), al.map(t, Run::Coarse));
+            assert!(f > last.0 && c > last.1, "monotone at {t}");
+            last = (f, c);
+            assert!((10.0 * (f - t) - (c - t)).abs() < 1e-14, "at {t}: {f} {c}");
+            for &r in &m.release_s {
+                if (t - r).abs() < 1e-12 {
+                    assert!(f == t && c == t, "releases are exact in both runs");
+                }
+            }
+        }
+    }
+
+    fn states() -> Vec<BodyState> {
+        let q0 = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3);
+        let sat = body_state(
+            Vector3::new(0.01, -0.02, 0.03),
+            Vector3::new(0.1, 0.2, -0.1),
+            *q0.quaternion(),
+            Vector3::new(10.0, 0.03, 0.03),
+        );
+        let ips = |k: usize, r: f64| {
+            let e = Vector3::new(0.0, (k as f64 * 2.1).cos(), (k as f64 * 2.1).sin());
+            body_state(
+                sat.r_m + q0 * (e * r + Vector3::new(0.01, 0.0, 0.0)),
+                Vector3::new(-3.0, 4.0, 1.0) * (k as f64 + 0.5),
+                *(q0 * UnitQuaternion::from_euler_angles(0.2, 0.1, -0.15 * k as f64)).quaternion(),
+                Vector3::new(9.0, 0.5, -0.2),
+            )
+        };
+        vec![sat, ips(0, 0.9000021), ips(1, 0.85), ips(2, 0.62)]
+    }
+
+    #[test]
+    fn tie_coordinates_keep_the_stop_law_linear() {
+        let (_, m) = model();
+        let f = states();
+        assert!(
+            from_tie(&m, f[0], &to_tie(&m, &f))
+                .iter()
+                .zip(&f)
+                .all(|(a, b)| (a.r_m - b.r_m).norm() < 1e-15
+                    && (a.v_m_s - b.v_m_s).norm() < 1e-13
+                    && (a.q.coords - b.q.coords).norm() < 1e-15),
+            "round trip"
+        );
+        // A coarse state whose IPS has moved along its taut tie (a phase error of the
+        // whirl, 1e-4 rad) with a slightly different stretch and rate.
+        let mut c = f.clone();
+        let q0 = UnitQuaternion::from_quaternion(f[0].q);
+        let a = m.tie_m[0];
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 1e-4);
+        let u = q0.inverse() * (f[1].r_m - f[0].r_m) - a;
+        c[1].r_m = f[0].r_m + q0 * (a + turn * u * (1.0 + 1e-8));
+        c[1].v_m_s = f[1].v_m_s + q0 * (turn * Vector3::new(0.0, 1e-3, 2e-3));
+        let tension = |x: &[BodyState]| connection(&m, 0, &x[0], &x[1], true).tension_if_taut_n;
+        let ex = |tie: bool| -> Vec<BodyState> {
+            let sat = f[0].richardson(&c[0], 10.0);
+            if tie {
+                let t: Vec<TieCoords> = to_tie(&m, &f)
+                    .iter()
+                    .zip(&to_tie(&m, &c))
+                    .map(|(a, b)| a.richardson(b, 10.0))
+                    .collect();
+                from_tie(&m, sat, &t)
+            } else {
+                f.iter()
+                    .zip(&c)
+                    .map(|(a, b)| a.richardson(b, 10.0))
+                    .collect()
+            }
+        };
+        let linear = combine(tension(&f), tension(&c), 10.0);
+        let by_tie = tension(&ex(true)) - linear;
+        let cartesian = tension(&ex(false)) - linear;
+        assert!(by_tie.abs() < 1e-6, "tie coordinates: {by_tie:e} N");
+        // In Cartesian coordinates the combination of two points of the tie's sphere θ apart
+        // lies off it by |u|·θ²·r/(2(r − 1))·(r + 1)/r ≈ 1.9e-10 m: 1.9e-2 N on the stop.
+        assert!(cartesian.abs() > 1e-2, "Cartesian: {cartesian:e} N");
+    }
+}

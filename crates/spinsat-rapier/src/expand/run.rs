@@ -883,3 +883,50 @@ mod interpolation_tests {
         }
     }
 }
+
+#[cfg(test)]
+mod ramp_tests {
+    use super::*;
+
+    #[test]
+    fn ramps_join_the_base_grid_smoothly_with_one_profile() {
+        let (h, r_p) = (1e-4, 1000.0);
+        let profile = |h: f64, start: f64| {
+            let ramp = Ramp::new(start, &Clock::new(h), &Clock::new(h / r_p), 5.6e-3).unwrap();
+            let mut t = vec![start];
+            t.extend(ramp.ends_s.iter().copied());
+            (ramp, t)
+        };
+        let (ramp, t) = profile(h, 0.1371234);
+        let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        // On the grid, at least the asked length later, from about the pulse step to h.
+        assert_eq!(ramp.end_s, (ramp.end_s / h).round() * h);
+        assert!(ramp.end_s >= 0.1371234 + 5.6e-3 && ramp.end_s < 0.1371234 + 5.6e-3 + h);
+        assert!(
+            steps[0] > 0.5 * h / r_p && steps[0] < 10.0 * h / r_p,
+            "{}",
+            steps[0]
+        );
+        assert!((steps[steps.len() - 1] / h - 1.0).abs() < 1e-3);
+        // Growing — geometrically at first (r_p^(2/N) a step, N ≈ 100 here), where the steps
+        // are tiny — and levelling off: no kink at the end.
+        for w in steps.windows(2) {
+            assert!(w[1] >= w[0] && w[1] < 1.2 * w[0], "{w:?}");
+        }
+        // The last growth ≈ 3·ln(r_p)/N², against 1.6 % of a geometric ramp stopping there.
+        let k = steps.len();
+        assert!(
+            steps[k - 1] / steps[k - 2] - 1.0 < 3e-3,
+            "{}",
+            steps[k - 1] / steps[k - 2]
+        );
+        // The same profile in time for a step ten times smaller (step ∝ h at equal times).
+        let (_, t10) = profile(h / 10.0, 0.1371234);
+        for (i, &x) in t.iter().enumerate().skip(1).step_by(7) {
+            let j = t10.partition_point(|&y| y < x).min(t10.len() - 1);
+            let h10 = t10[j] - t10[j - 1];
+            let ratio = steps[i - 1].max(steps[i.min(k - 1)]) / h10;
+            assert!((5.0..20.0).contains(&ratio), "at {x}: {ratio}");
+        }
+    }
+}
