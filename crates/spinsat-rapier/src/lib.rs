@@ -159,7 +159,7 @@ pub use convergence::{
     ConvergenceRow, ConvergenceTable, Errors, RichardsonRow, convergence_study,
     convergence_study_with, trajectory_errors,
 };
-pub use run::{Pulse, StopEvent};
+pub use run::{Pulse, StepLoads, StopEvent};
 pub use settings::{JointKind, ReferenceError, ReferenceSettings};
 pub use simulate::{Reference, free_flight, simulate, simulate_detailed, simulate_with_progress};
 pub use study::{ReferenceAccuracy, finer_settings, reference_accuracy, reference_accuracy_with};

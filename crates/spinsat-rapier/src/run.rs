@@ -44,6 +44,23 @@ pub struct Pulse {
     pub peak_n: f64,
 }
 
+/// The disturbance on the satellite as rapier integrated it over one of its steps: from the
+/// satellite's momentum change across the step (lock loads included), in B0 as the
+/// trajectory's F_d, M_d — F_d = R0ᵀ m0 (v0⁺ − v0)/h, M_d = J0 ω̇0 + ω0 × J0 ω0 with
+/// ω̇0 = R0ᵀ(R0⁺ω0⁺ − R0 ω0)/h. rapier holds the applied forces over the step, so this is the
+/// load at the start of the step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLoads {
+    /// Start of the step, s.
+    pub t_start_s: f64,
+    /// Length of the step, s.
+    pub step_s: f64,
+    /// F_d, N.
+    pub fd_n: Vector3<f64>,
+    /// M_d, N·m.
+    pub md_n_m: Vector3<f64>,
+}
+
 /// One run at one step size.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct RunOutput {

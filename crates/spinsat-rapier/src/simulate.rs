@@ -4,7 +4,7 @@
 use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
-use crate::run::{Pulse, RunOutput, StopEvent};
+use crate::run::{Pulse, RunOutput, StepLoads, StopEvent};
 use crate::schedule::{Clock, insert_times};
 use crate::{JointKind, ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
@@ -24,6 +24,11 @@ pub struct Reference {
     /// Whether the trajectory is a Richardson extrapolation (false for a single run, and for
     /// a model-E pair whose pulses did not match — then it is the fine run).
     pub extrapolated: bool,
+    /// Model E, a single run (not extrapolated): the disturbance as rapier integrated it,
+    /// from the satellite's momentum change over the step that contains each row or starts
+    /// at it (every row but the last) — the independent check of the trajectory's F_d, M_d.
+    /// Empty otherwise (model U's trajectory reports the momentum change itself).
+    pub step_loads: Vec<StepLoads>,
 }
 
 /// The reference trajectory of `case` (see [`simulate_with_progress`]).
@@ -159,6 +164,7 @@ fn simulate_expand(
         pulses: d.pulses,
         steps: run.steps + coarse.as_ref().map_or(0, |c| c.steps),
         extrapolated: d.extrapolated,
+        step_loads: d.step_loads,
     })
 }
 
@@ -233,6 +239,7 @@ fn reference(samples: Vec<Sample>, run: &RunOutput, steps: u64, extrapolated: bo
         events: run.events.clone(),
         pulses: run.pulses.clone(),
         steps,
+        step_loads: Vec::new(),
     }
 }
 

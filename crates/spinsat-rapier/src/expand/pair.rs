@@ -43,7 +43,7 @@ use super::run::{ExpandRun, Point};
 use crate::ReferenceError;
 use crate::model::ExpandModel;
 use crate::richardson::{Richardson, combine, extrapolate_pulses};
-use crate::run::{Pulse, RowFlags, StopEvent};
+use crate::run::{Pulse, RowFlags, StepLoads, StopEvent};
 use crate::schedule::{Clock, insert_times};
 use crate::simulate::output_times;
 
@@ -325,15 +325,6 @@ pub(crate) fn extrapolate(
         .collect())
 }
 
-/// One run's states at `rows` (sorted) in its own regimes, loads and e_spring recomputed.
-pub(crate) fn samples(
-    model: &ExpandModel,
-    run: &ExpandRun,
-    rows: &[f64],
-) -> Result<Vec<Sample>, ReferenceError> {
-    Ok(points_to_samples(model, rows, run.sample(rows)?))
-}
-
 /// Points taken at `rows` as samples (loads and e_spring from the states, the run's regimes).
 pub(crate) fn points_to_samples(
     model: &ExpandModel,
@@ -355,6 +346,9 @@ pub(crate) struct Delivered {
     pub pulses: Vec<Pulse>,
     /// Whether the samples are an extrapolation.
     pub extrapolated: bool,
+    /// A single run: the load rapier integrated over the step at each row (every row but
+    /// the last); empty for an extrapolation.
+    pub step_loads: Vec<StepLoads>,
 }
 
 /// The model-E reference from a run and, for a Richardson pair, the run `ratio` times
@@ -378,6 +372,7 @@ pub(crate) fn deliver(
             events: al.events,
             pulses: al.pulses,
             extrapolated: true,
+            step_loads: Vec::new(),
         });
     }
     let tightenings: Vec<f64> = run
@@ -387,11 +382,14 @@ pub(crate) fn deliver(
         .map(|e| e.t_s)
         .collect();
     let rows_s = rows_s.map_or_else(|| own_rows(&tightenings), <[f64]>::to_vec);
+    let points = run.sample(&rows_s)?;
+    let step_loads = points.iter().filter_map(|p| p.step).collect();
     Ok(Delivered {
-        samples: samples(model, run, &rows_s)?,
+        samples: points_to_samples(model, &rows_s, points),
         events: run.events.clone(),
         pulses: run.pulses.clone(),
         extrapolated: false,
+        step_loads,
     })
 }
 

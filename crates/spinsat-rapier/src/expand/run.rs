@@ -27,8 +27,9 @@ use super::law::{Connection, connection};
 use super::sim::{ExpandSim, Saved};
 use crate::ReferenceError;
 use crate::model::ExpandModel;
-use crate::run::{Pulse, RowFlags, StopEvent, check_states};
+use crate::run::{Pulse, RowFlags, StepLoads, StopEvent, check_states};
 use crate::schedule::Clock;
+use crate::unfold::loads_from_momentum;
 
 /// More stop events than this in one run is chattering, not physics.
 const MAX_STOP_EVENTS: usize = 100_000;
@@ -114,6 +115,8 @@ pub(crate) struct Point {
     pub t_s: f64,
     pub bodies: Vec<BodyState>,
     pub flags: RowFlags,
+    /// The satellite's momentum change over the step that contains `t_s` (or starts at it).
+    pub step: Option<StepLoads>,
 }
 
 /// Everything the step sequence depends on, at a step start (after the releases due there).
@@ -545,6 +548,33 @@ impl<'m, 'p> Stepper<'m, 'p> {
         Ok(())
     }
 
+    /// The satellite's momentum change over the step that contains `t_s` or starts at it,
+    /// taking that step if it is not taken yet; `None` at the end of the run.
+    fn step_loads(&mut self, t_s: f64) -> Result<Option<StepLoads>, ReferenceError> {
+        let tol = self.clock.tol_at(t_s);
+        while self.knots.back().is_some_and(|k| k.t_s <= t_s + tol) {
+            self.prepare();
+            if self.at_end() {
+                return Ok(None);
+            }
+            self.advance()?;
+        }
+        let i = self.knots.partition_point(|k| k.t_s <= t_s + tol);
+        if i == 0 {
+            return Ok(None);
+        }
+        let (a, b) = (&self.knots[i - 1], &self.knots[i]);
+        let h = b.t_s - a.t_s;
+        let (fd_n, md_n_m) =
+            loads_from_momentum(&self.model.satellite, &a.bodies[0], &b.bodies[0], h);
+        Ok(Some(StepLoads {
+            t_start_s: a.t_s,
+            step_s: h,
+            fd_n,
+            md_n_m,
+        }))
+    }
+
     /// The run's state at `t_s` (≥ the first knot kept): the knot there, else the cubic
     /// through the nearest knots of the segment around `t_s`.
     fn sample_at(&mut self, t_s: f64) -> Result<Point, ReferenceError> {
@@ -557,11 +587,15 @@ impl<'m, 'p> Stepper<'m, 'p> {
             }
             self.advance()?;
         }
-        if let Some(k) = self.knots.iter().rev().find(|k| (k.t_s - t_s).abs() <= tol) {
+        if let Some(i) = self.knots.iter().rposition(|k| (k.t_s - t_s).abs() <= tol) {
+            let k = &self.knots[i];
+            let (bodies, flags) = (k.bodies.clone(), k.flags.clone());
+            let at = k.t_s;
             return Ok(Point {
                 t_s,
-                bodies: k.bodies.clone(),
-                flags: k.flags.clone(),
+                bodies,
+                flags,
+                step: self.step_loads(at)?,
             });
         }
         let i = self.knots.partition_point(|k| k.t_s < t_s);
@@ -572,6 +606,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
                 t_s,
                 bodies: k.bodies.clone(),
                 flags: k.flags.clone(),
+                step: None,
             });
         }
         if i == 0 {
@@ -609,11 +644,14 @@ impl<'m, 'p> Stepper<'m, 'p> {
             .collect();
         let nodes = stencil(members, t_s, seg, 1e-6 * self.fine_clock.dt_s);
         // The first knot of a replay, whose segment may have begun before it.
-        self.starved = nodes.first().is_some_and(|k| k.seg_in == u64::MAX);
+        let starved = nodes.first().is_some_and(|k| k.seg_in == u64::MAX);
+        let bodies = interpolate(&nodes, t_s);
+        self.starved = starved;
         Ok(Point {
             t_s,
-            bodies: interpolate(&nodes, t_s),
+            bodies,
             flags,
+            step: self.step_loads(t_s)?,
         })
     }
 }
