@@ -86,9 +86,19 @@ fn symmetrize(m: &Matrix3<f64>) -> Matrix3<f64> {
 }
 
 /// The satellite: a parry `Cylinder` (built along its local y) rotated so that its axis is
-/// B0's x. A fixture that gives its own inertia tensor (detected as differing from the solid
-/// cylinder) overrides the cylinder's.
+/// B0's x — unless the fixture gives the satellite's inertia explicitly
+/// (`satellite.inertia_kg_m2`), which then replaces the cylinder's (the mass and the CoM at
+/// B0's origin stay).
 fn satellite_inertial(scenario: &Scenario) -> Inertial {
+    let mut body = satellite_cylinder(scenario);
+    if let Some(given) = &scenario.satellite.inertia_given_kg_m2 {
+        body.inertia_kg_m2 = symmetrize(given);
+    }
+    body
+}
+
+/// The satellite as the parry cylinder of the fixture's mass, radius and height.
+fn satellite_cylinder(scenario: &Scenario) -> Inertial {
     let s = &scenario.satellite;
     let volume_m3 = std::f64::consts::PI * s.radius_m.powi(2) * s.height_m;
     let cylinder = Cylinder::new(0.5 * s.height_m, s.radius_m);
@@ -98,11 +108,6 @@ fn satellite_inertial(scenario: &Scenario) -> Inertial {
         .transform_by(&y_to_x);
     let mut body = Inertial::from_parry(&mp, s.mass_kg);
     body.com_m = Vector3::zeros();
-    let given = &s.inertia_kg_m2;
-    let scale = given.abs().max();
-    if (given - body.inertia_kg_m2).abs().max() > 1e-9 * scale {
-        body.inertia_kg_m2 = symmetrize(given);
-    }
     body
 }
 
@@ -388,16 +393,48 @@ mod tests {
 
     #[test]
     fn parry_cylinder_is_the_solid_cylinder_about_x() {
+        // The default fixture gives no inertia: the satellite is parry's cylinder as it is,
+        // which must agree with the closed form J = m·diag(r²/2, (3r² + h²)/12, (3r² + h²)/12)
+        // — an independent check (parry's differs from it in the last bits).
         let s = Scenario::paper();
+        assert!(s.satellite.inertia_given_kg_m2.is_none());
         let case = s.case("unfold-te0.01").unwrap();
         let m = UnfoldModel::new(&s, case);
+        assert_eq!(
+            m.satellite,
+            satellite_cylinder(&s),
+            "parry's cylinder, as it is"
+        );
         let expected = Matrix3::from_diagonal(&Vector3::new(27.0, 49.625, 49.625));
         assert!(
-            close(&m.satellite.inertia_kg_m2, &expected, 1e-13),
+            close(&m.satellite.inertia_kg_m2, &expected, 1e-12),
             "{}",
             m.satellite.inertia_kg_m2
         );
+        assert!(close(
+            &m.satellite.inertia_kg_m2,
+            &s.satellite.mass_properties().inertia_kg_m2,
+            1e-12
+        ));
         assert_eq!(m.satellite.mass_kg, 150.0);
+    }
+
+    #[test]
+    fn an_inertia_the_fixture_gives_replaces_the_cylinder() {
+        let text = spinsat_scenario::PAPER_FIXTURE_TOML.replacen(
+            "mass_kg = 150.0",
+            "mass_kg = 150.0\ninertia_kg_m2 = [[30.0, 0.5, 0.0], [0.5, 45.0, -0.2], [0.0, -0.2, 50.0]]",
+            1,
+        );
+        let s = Scenario::from_toml_str(&text, "<test>").unwrap();
+        let given = s.satellite.inertia_given_kg_m2.expect("given");
+        for model in [
+            UnfoldModel::new(&s, s.case("unfold-te0.01").unwrap()).satellite,
+            ExpandModel::new(&s, s.case("expand-te0.01").unwrap()).satellite,
+        ] {
+            assert_eq!(model.inertia_kg_m2, given);
+            assert_eq!(model.mass_kg, 150.0);
+        }
     }
 
     #[test]
