@@ -2,11 +2,15 @@
 //! one common output grid, their errors against a reference, the measured order, and the
 //! errors of Richardson pairs.
 //!
-//! Reference: the Richardson extrapolation of the two finest runs (the measured first order
-//! makes it second order); for model E only when the two runs' stop pulses match (same
-//! pulses, tightenings moved by less than a quarter pulse), else the finest run.
-//! Errors are time-weighted (trapezoid) over the case: NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖,
-//! e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as the accuracy bars are.
+//! Reference: the two finest runs as the default settings combine a pair — the Richardson
+//! extrapolation (the measured first order makes it second order); for model E aligned on
+//! the stop events, and only when the two runs' events match (the same per IPS in the same
+//! order, each moved by less than a quarter pulse), else the finest run. Every run and pair
+//! is evaluated on the reference's rows (model E: a run's rows never cut its steps, see
+//! `expand::run`). Errors are time-weighted (trapezoid) over the case:
+//! NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖, e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as
+//! the accuracy bars are. Model E's pointwise F_d, M_d errors include the stop pulses shifted
+//! by the runs' tightening errors; the pulses are compared by onset, impulse and peak.
 
 use std::time::Instant;
 
@@ -82,7 +86,8 @@ pub struct ConvergenceTable {
 }
 
 /// Convergence of `case` over the steps `dts` (at least two, any order), with the default
-/// settings otherwise (multibody joints, 1 substep, pulse refinement 10).
+/// settings otherwise ([`ReferenceSettings::default`]: multibody joints, 1 substep; model E's
+/// pulse steps dt/1000, the ratio of each Richardson pair that of its two steps).
 pub fn convergence_study(
     scenario: &Scenario,
     case: &Case,
@@ -91,8 +96,9 @@ pub fn convergence_study(
     convergence_study_with(scenario, case, dts, &ReferenceSettings::default(), &|_| {})
 }
 
-/// [`convergence_study`] with explicit settings (joints, substeps, pulse refinement) and a
-/// progress callback (fraction done).
+/// [`convergence_study`] with explicit settings (joints, substeps, pulse refinement; the
+/// steps and the Richardson flags and ratio of `settings` are not used) and a progress
+/// callback (fraction done).
 pub fn convergence_study_with(
     scenario: &Scenario,
     case: &Case,

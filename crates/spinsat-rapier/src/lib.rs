@@ -3,8 +3,9 @@
 //! The independent reference model of spinsat: the scenarios of [`spinsat_scenario`] (a
 //! spinning satellite deploying three inflatable protective structures, IPS) built as rapier
 //! rigid bodies — rapier3d-f64 0.36 for the dynamics, parry3d-f64 0.31 for the mass
-//! properties — and returned as a [`spinsat_scenario::Trajectory`] on the case's output grid,
-//! so that the analytic models can be judged against it.
+//! properties — and returned as a [`spinsat_scenario::Trajectory`] on the case's output grid
+//! (the trajectory CSV of docs/format.md), so that the analytic models can be judged
+//! against it. The physics is docs/physics.md's.
 //!
 //! ```no_run
 //! use spinsat_scenario::Scenario;
@@ -16,21 +17,23 @@
 //! ```
 //!
 //! Entry points: [`simulate`], [`simulate_with_progress`], [`simulate_detailed`] (with the
-//! located stop events and pulses of model E), [`free_flight`] (the locked-composite
-//! baseline), [`convergence_study`] (error against step size, measured order, Richardson
-//! pairs). The numbers quoted below come from `examples/convergence.rs`; see the crate's
-//! README.md for the full tables and the command that reproduces them.
+//! stop events and pulses of model E, and for a single model-E run the loads rapier
+//! integrated), [`free_flight`] (the locked-composite baseline), [`convergence_study`]
+//! (errors against the step, measured order, Richardson pairs) and [`reference_accuracy`]
+//! (the default reference against a finer one). Measured numbers are not quoted here: the
+//! crate's README says where they are generated and which tests assert what.
 //!
 //! ## Independence
 //!
 //! Only *parameters* are read from the scenario: masses, dimensions, geometry points,
-//! coefficients, times. Every mass property is computed here from parry shapes: the
-//! satellite a `Cylinder` (parry builds it along its local y; it is turned onto B0's x), a U
-//! pack a `Cuboid` turned by the IPS azimuth, an E sphere the difference of two `Ball`s whose
-//! radii straddle R_s (a thin shell to (5/12)(t/R_s)² = 4e-11); shapes are evaluated at unit
-//! mass and scaled to the fixture's mass. Composites (satellite + locked IPS) use the
-//! parallel-axis theorem. Nothing is taken from `spinsat_scenario::mass`, which the tests use
-//! as an oracle instead. rapier's glam types stay inside the crate.
+//! coefficients, times — and the satellite's inertia when the fixture gives it explicitly.
+//! Every other mass property is computed here from parry shapes: the satellite a `Cylinder`
+//! (parry builds it along its local y; it is turned onto B0's x), a U pack a `Cuboid` turned
+//! by the IPS azimuth, an E sphere the difference of two `Ball`s whose radii straddle R_s (a
+//! thin shell to (5/12)(t/R_s)²); shapes are evaluated at unit mass and scaled to the
+//! fixture's mass. Composites (satellite + locked IPS) use the parallel-axis theorem. Nothing
+//! is taken from `spinsat_scenario::mass`, which the tests use as an oracle instead. rapier's
+//! glam types stay inside the crate.
 //!
 //! ## Model U — spring-hinge unfolding
 //!
@@ -53,7 +56,8 @@
 //! part of the satellite's rigid body (its parry mass properties added at the stowed pose —
 //! exact); at release it becomes a body of its own with the co-rotating velocity, joined by
 //! a revolute impulse joint with a `ForceBased` position motor (target 0, k = I_h·K,
-//! c = I_h·Ξ). Measured: 28× the multibody's e_ω error per step, same order (below).
+//! c = I_h·Ξ). It converges to the multibody reference at first order too
+//! (`tests/reference_impulse_joints.rs`), with a larger error constant.
 //!
 //! ## Model E — spring expansion
 //!
@@ -71,23 +75,24 @@
 //!
 //! Why forces and not rapier joints: a joint motor acts on the relative motion of its two
 //! anchor frames, so its damper would see v_k − v(ξ_k), which differs from docs' Δ̇ by
-//! ω_0 × Δ (≈ 3 m/s here), and its gains are scaled by the constraint's effective mass; a
-//! rope joint or a limit is a soft constraint, not k_stop δ + c_stop δ̇. Applied forces
-//! reproduce the law exactly and leave only the time step's error.
+//! ω_0 × Δ, and its gains are scaled by the constraint's effective mass; a rope joint or a
+//! limit is a soft constraint, not k_stop δ + c_stop δ̇. Applied forces reproduce the law
+//! exactly and leave only the time step's error.
 //!
 //! * Events: a step that would switch a tie (δ crossing 0 upward, or k_stop δ + c_stop δ̇
 //!   crossing 0 upward with δ > 0 — tightening; the tension falling to 0 — slackening) is
 //!   redone from the saved body states (bit-identical) with its length found by the
-//!   Illinois method, so every pulse starts and ends on its event; the tightening row holds
-//!   the onset tension c_stop·δ̇.
+//!   Illinois method, so every pulse starts and ends on its event.
 //! * Pulses: from a tightening until the slackening (at most ten decay times of the tie's
-//!   transient, 1.6 ms here) the step is `expand_dt_s / expand_pulse_refinement` (default
-//!   1e-5/1000 = 1e-8 s): the pulse (≈ 0.28 ms, 1.47e5 N peak) is stiff, its error governs
-//!   the rebound speed and hence every later bounce.
+//!   transient) the step is `expand_dt_s / expand_pulse_refinement` (default dt/1000): the
+//!   pulse is stiff, and its error governs the rebound speed and hence every later bounce.
+//!   After it the step returns to the base step through a smooth ramp (forty decay times,
+//!   ending on the base grid): jumping back makes a taut tie ring, far from the asymptotic
+//!   regime at the coarse step of a pair (`expand::run`).
 //! * Stability: forces held over a step make the stop an explicit damped oscillator of the
-//!   reduced mass μ; symplectic Euler is stable for ω_n h < 2(√(ζ² + 1) − ζ) — 1.16e-4 s for
-//!   the paper fixture. Larger steps are refused ([`ReferenceError::BadSettings`]), so
-//!   model E has no 1e-3 s row in its convergence table.
+//!   reduced mass μ; symplectic Euler is stable for ω_n h < 2(√(ζ² + 1) − ζ) — about
+//!   1.16e-4 s for the paper fixture (asserted by `model::tests`). Larger steps are refused
+//!   ([`ReferenceError::BadSettings`]).
 //! * Lock until release: the IPS is part of the satellite's rigid body (parry mass
 //!   properties at the stowed pose, CoM 0.62·e_k, attitude B0) — exact, simple; at release
 //!   it becomes a free body with the co-rotating velocity.
@@ -95,19 +100,35 @@
 //! ## Outputs
 //!
 //! Rows at `case.base_output_times_s()` plus `case.event_output_times_s(t)` after every
-//! release and (model E) every located tightening, strictly increasing; the row at an event
-//! holds the state just after it. Body states as SPEC §6 (r, v in N; q body→N scalar first;
-//! ω in the body's own frame). Hinge α from the body attitudes (δq = q0*⊗q_k is a rotation
-//! about x by α) and α̇ = x̂·(ω_k − δRᵀω_0). The disturbance on the satellite, in B0:
+//! release and (model E) every tightening, strictly increasing; the row at an event holds
+//! the state just after it. Body states as docs/physics.md §1 (r, v in N; q body→N scalar
+//! first; ω in the body's own frame). Hinge α from the body attitudes (δq = q0*⊗q_k is a
+//! rotation about x by α) and α̇ = x̂·(ω_k − δRᵀω_0).
+//!
+//! Model U's rows are on the step grid (each run steps onto them). Model E's rows never cut
+//! a step: a run's step sequence depends on its step alone, its states at the step ends are
+//! what it computed, and a row between two step ends is the cubic through the nearest step
+//! ends of the same smooth segment (segments end at events, releases and changes of the
+//! step). A finished run keeps checkpoints, so it can be sampled again — bit for bit — at
+//! instants chosen afterwards.
+//!
+//! The disturbance on the satellite, in B0:
 //! * model U: from the satellite's momentum change over the step that follows the row,
 //!   F_d = R0ᵀ m0 (v0⁺ − v0)/h, M_d = J0 ω̇0 + ω0 × J0 ω0 with ω̇0 from the generalized
 //!   velocities (first order in h; lock loads included). For impulse joints the release
 //!   rows are measured two steps later (a new joint's solver start-up transient);
 //! * model E: the reaction of the applied connections and, for IPS still locked, their lock
 //!   loads from the Newton–Euler equations of the composite (satellite + locked IPS) under
-//!   the released connections: F_d = m0 a0, M_d = J0 ω̇0 + ω0 × J0 ω0. This is a function of
-//!   the state, so it can be recomputed from an extrapolated state; it agrees with the
-//!   satellite's momentum change over the step (tested).
+//!   the released connections: F_d = m0 a0, M_d = J0 ω̇0 + ω0 × J0 ω0. This is what the
+//!   trajectory reports, because it is the load rapier applies, at the row's own state and
+//!   in the row's regime — so it can be recomputed from an extrapolated state, and it does
+//!   not lag: rapier holds a load over the step, so its momentum change over a step is the
+//!   load at the step's start, up to |Ḟ|·h behind the row (inside a stop pulse |Ḟ| reaches
+//!   the peak tension times ω_n), and its error depends on where a row falls in the step,
+//!   which no extrapolation removes. The satellite's momentum change over the step at each
+//!   row is kept beside it as the independent check ([`Reference::step_loads`], single
+//!   runs; `tests/loads_momentum.rs` holds the two together to within 1.5·|Ḟ|·h through
+//!   the stop pulses).
 //!
 //! Joint impulses are not used: the multibody has none (reduced coordinates), and the
 //! momentum change already is the sum of every joint, spring and lock load on the satellite.
@@ -118,29 +139,24 @@
 //! ## Accuracy and the defaults
 //!
 //! Every rapier path is first order in the step. [`ReferenceSettings::default`] is a
-//! Richardson pair for both models, x* = (10·x(h) − x(10h))/9 column by column on the common
-//! grid (quaternions renormalized; for E the loads and e_spring are recomputed from the
-//! extrapolated states in the fine run's regimes):
+//! Richardson pair for both models, x* = (r·x(h) − x(r·h))/(r − 1) with r = 10 and h = 1e-5 s:
+//! * model U: column by column on the common grid (quaternions renormalized);
+//! * model E: *aligned on the stop events*. The two runs' events are matched per IPS and
+//!   extrapolated, t*_e = (r·t_fine − t_coarse)/(r − 1); each run's time is mapped onto the
+//!   extrapolated one by a piecewise-linear shift (0 at t = 0, at the releases and at the
+//!   end, t_run,e − t*_e at every event) and the runs are combined at the mapped instants —
+//!   first-order consistent everywhere (the coarse shift is r times the fine one at every
+//!   node, hence between them), and inside a pulse two states of the same regime. The IPS
+//!   are combined about their tie points, in coordinates in which the stop law is linear
+//!   (`expand::pair`). The rows are at the extrapolated events (the tightening's row at t*,
+//!   holding δ = 0 and the onset tension), loads and `e_spring` recomputed from the
+//!   extrapolated states in the extrapolated regimes. A pair whose events do not match
+//!   (a pulse in one run only, an event moved by more than a quarter pulse, events in
+//!   another order) falls back to the fine run ([`Reference::extrapolated`]).
 //!
-//! | model | runs | e_ω NRMSE | other errors | wall (1 thread) |
-//! |---|---|---:|---|---:|
-//! | U | multibody, 1e-4 + 1e-5 s | 1.4e-7 | α 5e-8 rad, F_d 2.9e-7, M_d 1.4e-7 | ≈ 1.7 s |
-//! | E | 1e-4 + 1e-5 s, pulses /1000 | 1.5e-5 | impulse 4.9e-5, peak 1.2e-4, tightening 1.6e-7 s, F_d 1.8e-3 | ≈ 3.1 s |
-//!
-//! (errors against the Richardson pair of the next finer decade, 1e-5 + 1e-6 s; bars: e_ω,
-//! F_d, M_d ≤ 1e-3 for U, e_ω ≤ 1e-3, impulse within 1 %, peak within 5 % for E.)
-//!
-//! Model E and Richardson, measured: stop events are non-smooth and their instants move
-//! with the step, so a pair is only valid if both runs see the same pulses at nearly the
-//! same instants. With the pulse step dt/10 they do not: the pulse error dominates, the
-//! tightenings of a 1e-5/1e-6 s pair differ by up to 3e-4 s — a whole pulse — and against
-//! a 1e-7 s run the pair gave e_ω 2.3e-4 (plain 1e-6 s: 3.0e-4) and F_d NRMSE 2.7e-2 (4.1e-2):
-//! hardly better. With dt/1000 the error is first order in dt throughout (measured orders
-//! 0.95, 1.00) and the tightenings of a 1e-4/1e-5 s pair differ by 3e-5 s, a tenth of a pulse; the
-//! extrapolation then beats the plain 1e-5 s run 7× in e_ω, 3× in the impulses, 4× in the
-//! peaks, 21× in the tightening instants and 9× in F_d, for 10 % more work — so the default
-//! extrapolates. A pair whose pulses do not match (a pulse in one run only, or a tightening
-//! moved by more than a quarter pulse) falls back to the fine run ([`Reference::extrapolated`]).
+//! The default's own error is measured against a finer reference by [`reference_accuracy`]
+//! (`examples/convergence.rs`, part `default`); the convergence with the step by
+//! [`convergence_study`] (the same example, and the validation report's convergence section).
 #![warn(missing_docs)]
 
 mod convergence;

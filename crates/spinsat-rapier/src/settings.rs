@@ -7,7 +7,8 @@ pub enum JointKind {
     /// Reduced coordinates (`MultibodyJointSet`): exact hinge kinematics, the reference.
     #[default]
     Multibody,
-    /// Maximal coordinates (`ImpulseJointSet`): a cross-check, 10–100× less accurate.
+    /// Maximal coordinates (`ImpulseJointSet`): a cross-check, less accurate (a spinning
+    /// constrained assembly loses energy to the velocity projection).
     Impulse,
 }
 

@@ -13,11 +13,11 @@ use crate::{JointKind, ReferenceError, ReferenceSettings, expand, richardson, un
 pub struct Reference {
     /// The trajectory on the case's output grid.
     pub trajectory: Trajectory,
-    /// Model E: located stop events of the finest run, in time order (the trajectory has a
-    /// row at every tightening listed here).
+    /// Model E: the stop events in time order — extrapolated when the trajectory is, else
+    /// the ones the run located (the trajectory has a row at every tightening listed here).
     pub events: Vec<StopEvent>,
-    /// Model E: every stop pulse of the finest run (instants, impulse and peak
-    /// extrapolated when the trajectory is).
+    /// Model E: every stop pulse (instants, impulse and peak extrapolated when the
+    /// trajectory is).
     pub pulses: Vec<Pulse>,
     /// rapier steps taken (all runs), event location included.
     pub steps: u64,

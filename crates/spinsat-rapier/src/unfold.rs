@@ -40,9 +40,9 @@ trait UnfoldSim {
     /// One rapier step of length `h_s`.
     fn step(&mut self, h_s: f64);
     /// Steps after a release whose momentum change is not the connection load: a new
-    /// impulse joint's first two steps carry a start-up transient of its solver (≈ 60 N,
-    /// then ≈ 0.6 N, at one substep whatever the step — the motion is unaffected, the error
-    /// being one step's worth of velocity). The release row's loads are measured over the
+    /// impulse joint's first two steps carry a start-up transient of its solver (the same
+    /// at one substep whatever the step, the second a hundredth of the first — the motion is
+    /// unaffected, the error being one step's worth of velocity). The release row's loads are measured over the
     /// step after them (first order: the row then holds F_d(t + 2h)).
     fn release_transient_steps(&self) -> usize {
         0

@@ -3,7 +3,7 @@
 //! `spinsat_scenario`'s closed forms; its spin is then ω_x = H·x̂_B0 / J_x,dep, and since |H|
 //! is conserved through the deployment, ω_x = √(|H0|² − (J_t,dep |ω_t|)²) / J_x,dep with
 //! H0 = J_stowed·ω0 of the initial state. Spinning up 6 kg outward lowers the spin from
-//! 10 rad/s by several percent (SPEC §7).
+//! 10 rad/s by several percent.
 
 mod common;
 
