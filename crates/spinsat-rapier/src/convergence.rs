@@ -10,7 +10,9 @@
 //! `expand::run`). Errors are time-weighted (trapezoid) over the case:
 //! NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖, e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as
 //! the accuracy bars are. Model E's pointwise F_d, M_d errors include the stop pulses shifted
-//! by the runs' tightening errors; the pulses are compared by onset, impulse and peak.
+//! by the runs' tightening errors; the pulses are compared by onset, impulse and peak. (A row
+//! at a tightening of the reference holds the value just after it, and is compared with each
+//! run's value just after its own matching tightening.)
 
 use std::time::Instant;
 
@@ -229,12 +231,16 @@ pub fn convergence_study_with(
                 format!("the finest run, {finest:e} s (pulses at dt/{refine})")
             };
             let grid: Vec<f64> = reference.samples.iter().map(|s| s.t_s).collect();
+            let given = expand::GivenRows {
+                times_s: &grid,
+                events: &reference.events,
+            };
             // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
             let ff = free_flight_run(scenario, case, &grid, finest.max(1e-5), 1)?.samples;
             let mut plain = Vec::with_capacity(n);
             for (i, run) in runs.iter().enumerate() {
                 let t0 = Instant::now();
-                let d = expand::deliver(&model, case, run, None, Some(&grid))?;
+                let d = expand::deliver(&model, case, run, None, Some(given))?;
                 let e = errors(
                     &d.samples,
                     &reference.samples,
@@ -249,7 +255,7 @@ pub fn convergence_study_with(
             for i in 0..n.saturating_sub(2) {
                 let r = dts[i] / dts[i + 1];
                 let d =
-                    expand::deliver(&model, case, &runs[i + 1], Some((&runs[i], r)), Some(&grid))?;
+                    expand::deliver(&model, case, &runs[i + 1], Some((&runs[i], r)), Some(given))?;
                 rich.push(RichardsonRow {
                     coarse_dt_s: dts[i],
                     fine_dt_s: dts[i + 1],

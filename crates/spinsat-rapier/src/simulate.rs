@@ -71,13 +71,14 @@ pub fn simulate_detailed(
     simulate_on(scenario, case, settings, None, progress)
 }
 
-/// [`simulate_detailed`] with rows at `rows` (sorted, from 0 to the end of the case) when
-/// given, else the case's own rows.
+/// [`simulate_detailed`] on the rows of another reference when given (its instants, sorted
+/// from 0 to the end of the case, and its stop events: see `expand::GivenRows`), else on the
+/// case's own rows.
 pub(crate) fn simulate_on(
     scenario: &Scenario,
     case: &Case,
     settings: &ReferenceSettings,
-    rows: Option<&[f64]>,
+    rows: Option<(&[f64], &[StopEvent])>,
     progress: &dyn Fn(f64),
 ) -> Result<Reference, ReferenceError> {
     settings.validate()?;
@@ -88,7 +89,7 @@ pub(crate) fn simulate_on(
             let model = UnfoldModel::new(scenario, case);
             let outputs = rows.map_or_else(
                 || output_times(case, &model.release_s, settings.dt_s),
-                <[f64]>::to_vec,
+                |(t, _)| t.to_vec(),
             );
             let kind = settings.joints;
             let sub = settings.substeps;
@@ -120,7 +121,7 @@ fn simulate_expand(
     scenario: &Scenario,
     case: &Case,
     settings: &ReferenceSettings,
-    rows: Option<&[f64]>,
+    rows: Option<(&[f64], &[StopEvent])>,
     progress: &dyn Fn(f64),
 ) -> Result<Reference, ReferenceError> {
     let ratio = settings.richardson_ratio as f64;
@@ -156,7 +157,7 @@ fn simulate_expand(
         case,
         &run,
         coarse.as_ref().map(|c| (c, ratio)),
-        rows,
+        rows.map(|(times_s, events)| expand::GivenRows { times_s, events }),
     )?;
     Ok(Reference {
         trajectory: Trajectory { samples: d.samples },

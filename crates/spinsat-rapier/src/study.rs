@@ -2,10 +2,11 @@
 //! measured against one computed with finer settings, row by row on the first one's rows.
 //!
 //! The finer reference is evaluated on the rows of the one under test (for model E in its
-//! own regimes: its own extrapolated events), so the pointwise errors of F_d, M_d include
-//! the stop pulses shifted by the difference of their tightening instants — hence the
-//! errors outside the pulse windows beside them, and the pulses compared by onset, impulse
-//! and peak.
+//! own regimes: its own extrapolated events; a row at a tightening, which holds the value
+//! just after it, at the finer reference's matching tightening), so the pointwise errors of
+//! F_d, M_d include the stop pulses shifted by the difference of their tightening instants
+//! — hence the errors outside the pulse windows beside them, and the pulses compared by
+//! onset, impulse and peak.
 
 use nalgebra::Vector3;
 use spinsat_scenario::{Case, ModelKind, Sample, Scenario};
@@ -100,7 +101,7 @@ pub fn reference_accuracy_with(
     let w = (1.0 / step(settings)) / (1.0 / step(settings) + 1.0 / step(finer));
     let tested = simulate_on(scenario, case, settings, None, &|f| progress(w * f))?;
     let rows = tested.trajectory.times_s();
-    let reference = simulate_on(scenario, case, finer, Some(&rows), &|f| {
+    let reference = simulate_on(scenario, case, finer, Some((&rows, &tested.events)), &|f| {
         progress(w + (1.0 - w) * f)
     })?;
     // The free flight only normalizes e_ω: 1e-5 s is plenty (a single rigid body).

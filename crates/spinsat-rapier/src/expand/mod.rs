@@ -27,5 +27,5 @@ mod pair;
 mod run;
 mod sim;
 
-pub(crate) use pair::{deliver, points_to_samples};
+pub(crate) use pair::{GivenRows, deliver, points_to_samples};
 pub(crate) use run::run;

@@ -175,6 +175,7 @@ impl Alignment {
     }
 
     /// Extrapolated tightening instants.
+    #[cfg(test)]
     pub fn tightenings(&self) -> Vec<f64> {
         self.events
             .iter()
@@ -351,38 +352,109 @@ pub(crate) struct Delivered {
     pub step_loads: Vec<StepLoads>,
 }
 
+/// The rows of another trajectory to deliver a run or pair on: its instants, and its stop
+/// events. A row at one of its tightenings holds the value just after it; there the run or
+/// pair gives its own value just after its matching tightening (the same IPS, in order) —
+/// at the same instant, two onsets a few nanoseconds apart would compare a taut tie with a
+/// slack one. Every other row is taken at its instant.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GivenRows<'a> {
+    pub times_s: &'a [f64],
+    pub events: &'a [StopEvent],
+}
+
+/// The instants to evaluate at for `given`, with `own` tightenings (see [`GivenRows`]).
+fn evaluation_times(given: &GivenRows, own: &[StopEvent]) -> Vec<f64> {
+    let mut t = given.times_s.to_vec();
+    let tightenings = |e: &[StopEvent], k: usize| -> Vec<f64> {
+        e.iter()
+            .filter(|e| e.tightening && e.ips == k)
+            .map(|e| e.t_s)
+            .collect()
+    };
+    let n = given
+        .events
+        .iter()
+        .chain(own)
+        .map(|e| e.ips)
+        .max()
+        .unwrap_or(0);
+    for k in 1..=n {
+        for (a, b) in tightenings(given.events, k)
+            .iter()
+            .zip(&tightenings(own, k))
+        {
+            if let Some(i) = given.times_s.iter().position(|&x| x == *a) {
+                t[i] = *b;
+            }
+        }
+    }
+    t
+}
+
+/// `f` of the instants `times` taken in increasing order, returned in the order of `times`.
+fn in_order<T>(
+    times: &[f64],
+    f: impl FnOnce(&[f64]) -> Result<Vec<T>, ReferenceError>,
+) -> Result<Vec<T>, ReferenceError> {
+    let mut order: Vec<usize> = (0..times.len()).collect();
+    order.sort_by(|&a, &b| times[a].total_cmp(&times[b]));
+    let sorted: Vec<f64> = order.iter().map(|&i| times[i]).collect();
+    let mut out: Vec<Option<T>> = (0..times.len()).map(|_| None).collect();
+    for (i, x) in order.into_iter().zip(f(&sorted)?) {
+        out[i] = Some(x);
+    }
+    Ok(out.into_iter().flatten().collect())
+}
+
 /// The model-E reference from a run and, for a Richardson pair, the run `ratio` times
 /// coarser: the aligned extrapolation when the two runs' events match, else the run alone
-/// (rows at its own events). Rows at `rows` when given (sorted), else the case's rows at
-/// the delivered tightenings.
+/// (rows at its own events). Rows at `given` when given, else the case's rows at the
+/// delivered tightenings.
 pub(crate) fn deliver(
     model: &ExpandModel,
     case: &Case,
     run: &ExpandRun,
     coarse: Option<(&ExpandRun, f64)>,
-    rows_s: Option<&[f64]>,
+    given: Option<GivenRows>,
 ) -> Result<Delivered, ReferenceError> {
-    let own_rows = |tightenings: &[f64]| rows(case, &model.release_s, tightenings, run.dt_s);
+    let own_rows = |events: &[StopEvent]| {
+        let tightenings: Vec<f64> = events
+            .iter()
+            .filter(|e| e.tightening)
+            .map(|e| e.t_s)
+            .collect();
+        rows(case, &model.release_s, &tightenings, run.dt_s)
+    };
+    // (evaluation instants, the rows' instants)
+    let times = |events: &[StopEvent]| match &given {
+        Some(g) => (evaluation_times(g, events), g.times_s.to_vec()),
+        None => {
+            let t = own_rows(events);
+            (t.clone(), t)
+        }
+    };
+    let retime = |mut samples: Vec<Sample>, rows: &[f64]| {
+        for (s, &t) in samples.iter_mut().zip(rows) {
+            s.t_s = t;
+        }
+        samples
+    };
     if let Some((coarse, ratio)) = coarse
         && let Some(al) = align(model, run, coarse, ratio)
     {
-        let rows_s = rows_s.map_or_else(|| own_rows(&al.tightenings()), <[f64]>::to_vec);
+        let (at, rows_s) = times(&al.events);
+        let samples = in_order(&at, |t| extrapolate(model, run, coarse, ratio, &al, t))?;
         return Ok(Delivered {
-            samples: extrapolate(model, run, coarse, ratio, &al, &rows_s)?,
+            samples: retime(samples, &rows_s),
             events: al.events,
             pulses: al.pulses,
             extrapolated: true,
             step_loads: Vec::new(),
         });
     }
-    let tightenings: Vec<f64> = run
-        .events
-        .iter()
-        .filter(|e| e.tightening)
-        .map(|e| e.t_s)
-        .collect();
-    let rows_s = rows_s.map_or_else(|| own_rows(&tightenings), <[f64]>::to_vec);
-    let points = run.sample(&rows_s)?;
+    let (at, rows_s) = times(&run.events);
+    let points = in_order(&at, |t| run.sample(t))?;
     let step_loads = points.iter().filter_map(|p| p.step).collect();
     Ok(Delivered {
         samples: points_to_samples(model, &rows_s, points),
@@ -443,6 +515,38 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn rows_at_the_given_tightenings_take_each_ones_own() {
+        let ev = |ips: usize, t_s: f64, tightening: bool| StopEvent {
+            ips,
+            t_s,
+            tightening,
+            tension_n: 1.0,
+        };
+        let times = [0.0, 0.1, 0.10000001, 0.2, 0.3, 0.31, 0.4];
+        let given = [
+            ev(1, 0.1, true),
+            ev(1, 0.2, false),
+            ev(2, 0.3, true),
+            ev(1, 0.4, true),
+        ];
+        let own = [
+            ev(2, 0.3000002, true),
+            ev(1, 0.0999999, true),
+            ev(1, 0.2000003, false),
+        ];
+        let g = GivenRows {
+            times_s: &times,
+            events: &given,
+        };
+        // Tightenings matched per IPS in order (IPS 1's second has no match here); a
+        // slackening's row, like every other row, is taken at its instant.
+        assert_eq!(
+            evaluation_times(&g, &own),
+            vec![0.0, 0.0999999, 0.10000001, 0.2, 0.3000002, 0.31, 0.4]
+        );
     }
 
     fn states() -> Vec<BodyState> {
