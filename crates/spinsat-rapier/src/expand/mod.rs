@@ -22,10 +22,14 @@
 //! forces reproduce the law exactly; the only error left is the time step's.
 
 mod events;
+mod knots;
 mod law;
 mod pair;
+mod ramp;
 mod run;
 mod sim;
+mod step;
+mod tie;
 
 pub(crate) use pair::{GivenRows, deliver, points_to_samples};
 pub(crate) use run::run;
