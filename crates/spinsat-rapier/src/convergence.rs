@@ -2,11 +2,17 @@
 //! one common output grid, their errors against a reference, the measured order, and the
 //! errors of Richardson pairs.
 //!
-//! Reference: the Richardson extrapolation of the two finest runs (the measured first order
-//! makes it second order); for model E only when the two runs' stop pulses match (same
-//! pulses, tightenings moved by less than a quarter pulse), else the finest run.
-//! Errors are time-weighted (trapezoid) over the case: NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖,
-//! e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as the accuracy bars are.
+//! Reference: the two finest runs as the default settings combine a pair — the Richardson
+//! extrapolation (the measured first order makes it second order); for model E aligned on
+//! the stop events, and only when the two runs' events match (the same per IPS in the same
+//! order, each moved by less than a quarter pulse), else the finest run. Every run and pair
+//! is evaluated on the reference's rows (model E: a run's rows never cut its steps, see
+//! `expand::run`). Errors are time-weighted (trapezoid) over the case:
+//! NRMSE = RMS‖x − x_ref‖ / RMS‖x_ref‖, e_ω normalized by RMS‖ω0,ref − ω0,free-flight‖ as
+//! the accuracy bars are. Model E's pointwise F_d, M_d errors include the stop pulses shifted
+//! by the runs' tightening errors; the pulses are compared by onset, impulse and peak. (A row
+//! at a tightening of the reference holds the value just after it, and is compared with each
+//! run's value just after its own matching tightening.)
 
 use std::time::Instant;
 
@@ -15,9 +21,8 @@ use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
 use crate::run::{Pulse, RunOutput};
-use crate::{
-    JointKind, ReferenceError, ReferenceSettings, expand, output_times, richardson, unfold,
-};
+use crate::simulate::{end_of, free_flight_run, output_times};
+use crate::{ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
 /// Errors of one trajectory against the reference.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -83,7 +88,8 @@ pub struct ConvergenceTable {
 }
 
 /// Convergence of `case` over the steps `dts` (at least two, any order), with the default
-/// settings otherwise (multibody joints, 1 substep, pulse refinement 10).
+/// settings otherwise ([`ReferenceSettings::default`]: multibody joints, 1 substep; model E's
+/// pulse steps dt/1000, the ratio of each Richardson pair that of its two steps).
 pub fn convergence_study(
     scenario: &Scenario,
     case: &Case,
@@ -92,8 +98,9 @@ pub fn convergence_study(
     convergence_study_with(scenario, case, dts, &ReferenceSettings::default(), &|_| {})
 }
 
-/// [`convergence_study`] with explicit settings (joints, substeps, pulse refinement) and a
-/// progress callback (fraction done).
+/// [`convergence_study`] with explicit settings (joints, substeps, pulse refinement; the
+/// steps and the Richardson flags and ratio of `settings` are not used) and a progress
+/// callback (fraction done).
 pub fn convergence_study_with(
     scenario: &Scenario,
     case: &Case,
@@ -136,9 +143,9 @@ pub fn convergence_study_with(
     let total: f64 = work.iter().sum();
     let mut done = 0.0;
     let finest = *dts.last().unwrap_or(&dts[0]);
-    let mut runs: Vec<(RunOutput, f64)> = Vec::new();
     match case.model {
         ModelKind::Unfold => {
+            let mut runs: Vec<(RunOutput, f64)> = Vec::new();
             let model = UnfoldModel::new(scenario, case);
             let outputs = output_times(case, &model.release_s, finest);
             for (i, &dt) in dts.iter().enumerate() {
@@ -155,12 +162,22 @@ pub fn convergence_study_with(
                 done += w;
                 runs.push((run, t0.elapsed().as_secs_f64()));
             }
-            let ff = free_flight_unfold(&model, &outputs, finest, settings.substeps)?;
+            let ff = free_flight_run(scenario, case, &outputs, finest, settings.substeps)?.samples;
             let n = runs.len();
             let ratio = dts[n - 2] / dts[n - 1];
             let reference =
                 richardson::extrapolate(&runs[n - 1].0.samples, &runs[n - 2].0.samples, ratio)?;
-            let rows = rows_from(&dts, &runs, &reference, &[], &ff);
+            let plain: Vec<(Errors, u64, f64)> = runs
+                .iter()
+                .map(|(run, wall)| {
+                    (
+                        errors(&run.samples, &reference, &ff, &[], &[]),
+                        run.steps,
+                        *wall,
+                    )
+                })
+                .collect();
+            let rows = rows_from(&dts, &plain);
             let mut rich = Vec::new();
             for i in 0..n.saturating_sub(2) {
                 let r = dts[i] / dts[i + 1];
@@ -186,68 +203,69 @@ pub fn convergence_study_with(
         ModelKind::Expand => {
             let model = ExpandModel::new(scenario, case);
             let refine = settings.expand_pulse_refinement;
-            let base = output_times(case, &model.release_s, finest);
-            // The finest run decides the grid (its event rows); the others land on it.
+            let end_s = end_of(case);
             let n = dts.len();
-            let t0 = Instant::now();
-            let w = work[n - 1] / total;
-            let finest_run = expand::run(&model, case, &base, true, finest, refine, &|f| {
-                progress(w * f)
-            })?;
-            done += w;
-            let finest_wall = t0.elapsed().as_secs_f64();
-            let grid: Vec<f64> = finest_run.samples.iter().map(|s| s.t_s).collect();
-            for (i, &dt) in dts[..n - 1].iter().enumerate() {
+            let mut runs = Vec::with_capacity(n);
+            let mut walls = Vec::with_capacity(n);
+            for (i, &dt) in dts.iter().enumerate() {
                 let t0 = Instant::now();
                 let w = work[i] / total;
-                let run = expand::run(&model, case, &grid, false, dt, refine, &|f| {
-                    progress(done + w * f)
-                })?;
+                let (run, _) =
+                    expand::run(&model, dt, refine, end_s, &[], &|f| progress(done + w * f))?;
                 done += w;
-                runs.push((run, t0.elapsed().as_secs_f64()));
+                walls.push(t0.elapsed().as_secs_f64());
+                runs.push(run);
             }
-            runs.push((finest_run, finest_wall));
-            // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
-            let ff = free_flight_expand(&model, case, &grid, finest.max(1e-5), refine)?;
-            let extrapolate = |i: usize| -> Result<(Vec<Sample>, Vec<Pulse>), ReferenceError> {
-                let (fine, coarse) = (&runs[i + 1].0, &runs[i].0);
-                let r = dts[i] / dts[i + 1];
-                let mut ex = richardson::extrapolate(&fine.samples, &coarse.samples, r)?;
-                for (s, flags) in ex.iter_mut().zip(&fine.flags) {
-                    let (fd, md, e) = expand::loads(&model, &s.bodies, flags);
-                    s.fd_n = fd;
-                    s.md_n_m = md;
-                    s.e_spring_j = e;
-                }
-                Ok((ex, extrapolate_pulses(&fine.pulses, &coarse.pulses, r)))
-            };
-            // Reference: the Richardson pair of the two finest runs when their pulses match
-            // (as the default does), else the finest run.
-            let paired = crate::pulses_match(&runs[n - 1].0.pulses, &runs[n - 2].0.pulses);
-            let (reference, ref_pulses, described) = if paired {
-                let (s, p) = extrapolate(n - 2)?;
-                let d = format!(
-                    "Richardson extrapolation of the runs at {:e} s and {:e} s (pulses at dt/{refine})",
+            // Reference: the two finest runs as the default delivers them (aligned
+            // extrapolation, or the finest run if their events do not match).
+            let r = dts[n - 2] / dts[n - 1];
+            let reference =
+                expand::deliver(&model, case, &runs[n - 1], Some((&runs[n - 2], r)), None)?;
+            let described = if reference.extrapolated {
+                format!(
+                    "Richardson extrapolation of the runs at {:e} s and {:e} s aligned on their stop events (pulses at dt/{refine})",
                     dts[n - 2],
                     dts[n - 1]
-                );
-                (s, p, d)
-            } else {
-                let d = format!("the finest run, {finest:e} s (pulses at dt/{refine})");
-                (
-                    runs[n - 1].0.samples.clone(),
-                    runs[n - 1].0.pulses.clone(),
-                    d,
                 )
+            } else {
+                format!("the finest run, {finest:e} s (pulses at dt/{refine})")
             };
-            let rows = rows_from(&dts, &runs, &reference, &ref_pulses, &ff);
+            let grid: Vec<f64> = reference.samples.iter().map(|s| s.t_s).collect();
+            let given = expand::GivenRows {
+                times_s: &grid,
+                events: &reference.events,
+            };
+            // The free flight only normalizes e_ω: 1e-5 s is plenty (and a single body).
+            let ff = free_flight_run(scenario, case, &grid, finest.max(1e-5), 1)?.samples;
+            let mut plain = Vec::with_capacity(n);
+            for (i, run) in runs.iter().enumerate() {
+                let t0 = Instant::now();
+                let d = expand::deliver(&model, case, run, None, Some(given))?;
+                let e = errors(
+                    &d.samples,
+                    &reference.samples,
+                    &ff,
+                    &d.pulses,
+                    &reference.pulses,
+                );
+                plain.push((e, run.steps, walls[i] + t0.elapsed().as_secs_f64()));
+            }
+            let rows = rows_from(&dts, &plain);
             let mut rich = Vec::new();
             for i in 0..n.saturating_sub(2) {
-                let (ex, pulses) = extrapolate(i)?;
+                let r = dts[i] / dts[i + 1];
+                let d =
+                    expand::deliver(&model, case, &runs[i + 1], Some((&runs[i], r)), Some(given))?;
                 rich.push(RichardsonRow {
                     coarse_dt_s: dts[i],
                     fine_dt_s: dts[i + 1],
-                    errors: errors(&ex, &reference, &ff, &pulses, &ref_pulses),
+                    errors: errors(
+                        &d.samples,
+                        &reference.samples,
+                        &ff,
+                        &d.pulses,
+                        &reference.pulses,
+                    ),
                 });
             }
             Ok(ConvergenceTable {
@@ -261,47 +279,23 @@ pub fn convergence_study_with(
     }
 }
 
-fn rows_from(
-    dts: &[f64],
-    runs: &[(RunOutput, f64)],
-    reference: &[Sample],
-    ref_pulses: &[Pulse],
-    ff: &[Sample],
-) -> Vec<ConvergenceRow> {
+/// Rows of the table from (errors, steps, wall time) per step, with the measured order.
+fn rows_from(dts: &[f64], runs: &[(Errors, u64, f64)]) -> Vec<ConvergenceRow> {
     let mut rows: Vec<ConvergenceRow> = Vec::new();
-    for (i, (run, wall)) in runs.iter().enumerate() {
-        let e = errors(&run.samples, reference, ff, &run.pulses, ref_pulses);
+    for (i, &(e, steps, wall_s)) in runs.iter().enumerate() {
         let order = rows.last().and_then(|prev| {
             let (a, b) = (prev.errors.e_omega_nrmse, e.e_omega_nrmse);
             (a > 0.0 && b > 0.0).then(|| (a / b).ln() / (dts[i - 1] / dts[i]).ln())
         });
         rows.push(ConvergenceRow {
             dt_s: dts[i],
-            steps: run.steps,
-            wall_s: *wall,
+            steps,
+            wall_s,
             errors: e,
             order,
         });
     }
     rows
-}
-
-/// Pulses extrapolated pairwise when both runs have the same pulses (same IPS order).
-fn extrapolate_pulses(fine: &[Pulse], coarse: &[Pulse], r: f64) -> Vec<Pulse> {
-    if fine.len() != coarse.len() || fine.iter().zip(coarse).any(|(f, c)| f.ips != c.ips) {
-        return fine.to_vec();
-    }
-    let ex = |f: f64, c: f64| (r * f - c) / (r - 1.0);
-    fine.iter()
-        .zip(coarse)
-        .map(|(f, c)| Pulse {
-            t_start_s: ex(f.t_start_s, c.t_start_s),
-            t_end_s: ex(f.t_end_s, c.t_end_s),
-            impulse_n_s: ex(f.impulse_n_s, c.impulse_n_s),
-            peak_n: ex(f.peak_n, c.peak_n),
-            ips: f.ips,
-        })
-        .collect()
 }
 
 /// Time-weighted (trapezoid) mean of `f` over the rows.
@@ -319,6 +313,23 @@ pub(crate) fn time_mean(t: &[f64], f: &[f64]) -> f64 {
 fn rms_of(t: &[f64], v: impl Iterator<Item = Vector3<f64>>) -> f64 {
     let sq: Vec<f64> = v.map(|x| x.norm_squared()).collect();
     time_mean(t, &sq).sqrt()
+}
+
+/// NRMSE over the intervals between rows whose both ends are kept.
+pub(crate) fn nrmse_where(t: &[f64], keep: &[bool], a: &[Vector3<f64>], r: &[Vector3<f64>]) -> f64 {
+    let mean = |f: &dyn Fn(usize) -> f64| {
+        let (mut acc, mut span) = (0.0, 0.0);
+        for i in 0..t.len().saturating_sub(1) {
+            if keep[i] && keep[i + 1] {
+                acc += 0.5 * (f(i) + f(i + 1)) * (t[i + 1] - t[i]);
+                span += t[i + 1] - t[i];
+            }
+        }
+        if span > 0.0 { acc / span } else { 0.0 }
+    };
+    let num = mean(&|i| (a[i] - r[i]).norm_squared()).sqrt();
+    let den = mean(&|i| r[i].norm_squared()).sqrt();
+    if den > 0.0 { num / den } else { num }
 }
 
 fn nrmse(t: &[f64], a: &[Vector3<f64>], r: &[Vector3<f64>]) -> f64 {
@@ -432,37 +443,4 @@ pub(crate) fn errors(
         peak_max_rel,
         tightening_max_s,
     }
-}
-
-/// Free flight of model U (every pack locked for the whole run: one rigid composite).
-fn free_flight_unfold(
-    model: &UnfoldModel,
-    outputs: &[f64],
-    dt_s: f64,
-    substeps: usize,
-) -> Result<Vec<Sample>, ReferenceError> {
-    let mut locked = model.clone();
-    locked.release_s = vec![f64::INFINITY; model.n];
-    Ok(unfold::run(
-        &locked,
-        JointKind::Impulse,
-        outputs,
-        dt_s,
-        substeps,
-        &|_| {},
-    )?
-    .samples)
-}
-
-/// Free flight of model E.
-fn free_flight_expand(
-    model: &ExpandModel,
-    case: &Case,
-    outputs: &[f64],
-    dt_s: f64,
-    refine: usize,
-) -> Result<Vec<Sample>, ReferenceError> {
-    let mut locked = model.clone();
-    locked.release_s = vec![f64::INFINITY; model.n];
-    Ok(expand::run(&locked, case, outputs, false, dt_s, refine, &|_| {})?.samples)
 }
