@@ -67,8 +67,8 @@ struct CompareArgs {
     a: PathBuf,
     /// Trajectory CSV of the reference.
     b: PathBuf,
-    /// Set every NRMSE bar of the case's model to X (default: the model's bars — U 1e-6,
-    /// E e_ω 1e-4 and the loads outside the pulses 1e-3).
+    /// Set every NRMSE bar of the case's model to X (default: the model's bars — U 1e-6;
+    /// E e_ω 1e-6 and the loads outside the pulses 1e-4).
     #[arg(long, value_name = "X")]
     tolerance: Option<f64>,
     /// Set one measure's bar, e.g. `--bar pulse-onset=2e-7` (repeatable). Measures:

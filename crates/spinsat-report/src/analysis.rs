@@ -66,8 +66,9 @@ pub(crate) struct CaseData<'a> {
     pub(crate) load_c: Table,
     pub(crate) load_p: Table,
     pub(crate) ew_nrmse: (Option<f64>, Option<f64>),
-    /// The verdicts of the coupled model and of the paper form against the reference.
-    pub(crate) verdicts: (VerdictTable, VerdictTable),
+    /// The verdicts of the coupled model and of the paper form against the reference, or
+    /// why they cannot be had.
+    pub(crate) verdicts: (Result<VerdictTable, String>, Result<VerdictTable, String>),
 }
 
 impl CaseData<'_> {
@@ -238,10 +239,11 @@ pub(crate) fn analyse_case<'a>(
             case,
             format!("comparison of the {who} with the reference"),
         ))?;
-        let tables = (c.deviation_table(), c.disturbance_table(), c.verdict(&bars));
-        match tables {
-            (Ok(d), Ok(l), Ok(v)) => Ok((d, l, v)),
-            (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => Err(ctx(
+        // A verdict that cannot be had (input too coarse to judge) is reported as such.
+        let verdict = c.verdict(&bars).map_err(|e| e.to_string());
+        match (c.deviation_table(), c.disturbance_table()) {
+            (Ok(d), Ok(l)) => Ok((d, l, verdict)),
+            (Err(e), _) | (_, Err(e)) => Err(ctx(
                 case,
                 format!("comparison of the {who} with the reference"),
             )(e)),
@@ -249,10 +251,9 @@ pub(crate) fn analyse_case<'a>(
     };
     let (dev_c, load_c, verdict_c) = compare(Role::Coupled, runs.coupled)?;
     let (dev_p, load_p, verdict_p) = compare(Role::Paper, runs.paper)?;
-    let (ew_c, ew_p) = (
-        verdict_c.value(Measure::EOmega),
-        verdict_p.value(Measure::EOmega),
-    );
+    let ew =
+        |v: &Result<VerdictTable, String>| v.as_ref().ok().and_then(|v| v.value(Measure::EOmega));
+    let (ew_c, ew_p) = (ew(&verdict_c), ew(&verdict_p));
     Ok(CaseData {
         case,
         slug: slug(&case.name),

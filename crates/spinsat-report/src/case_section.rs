@@ -206,8 +206,15 @@ pub(crate) fn case_section(
         "The verdict of `spinsat compare`, at its default bars for model {} (each line: the measure, its value, its bar):\n",
         case.model.as_str()
     );
-    for v in [&d.verdicts.0, &d.verdicts.1] {
-        let _ = writeln!(o, "{}", v.render_markdown());
+    for (who, v) in [("coupled", &d.verdicts.0), ("paper form", &d.verdicts.1)] {
+        match v {
+            Ok(v) => {
+                let _ = writeln!(o, "{}", v.render_markdown());
+            }
+            Err(e) => {
+                let _ = writeln!(o, "The {who} cannot be judged: {e}.\n");
+            }
+        }
     }
     let _ = writeln!(o, "#### Peaks\n");
     let names: Vec<(String, String, &LoadPeaks)> = d

@@ -119,17 +119,19 @@ pub(crate) fn summary_section(o: &mut String, data: &[CaseData<'_>], summaries: 
                     } else {
                         (&d.verdicts.1, d.paper())
                     };
-                    let failed: Vec<&str> = v.failures().map(|l| l.measure.key()).collect();
-                    let verdict = if failed.is_empty() {
-                        "pass".to_string()
-                    } else {
-                        format!("**FAIL** ({})", failed.join(", "))
+                    let (verdict, ew) = match v {
+                        Ok(v) => {
+                            let failed: Vec<&str> = v.failures().map(|l| l.measure.key()).collect();
+                            let verdict = if failed.is_empty() {
+                                "pass".to_string()
+                            } else {
+                                format!("**FAIL** ({})", failed.join(", "))
+                            };
+                            (verdict, v.value(Measure::EOmega))
+                        }
+                        Err(_) => ("cannot be judged".to_string(), None),
                     };
-                    (
-                        verdict,
-                        opt(v.value(Measure::EOmega), 3),
-                        opt(r.duration.duration_s, 4),
-                    )
+                    (verdict, opt(ew, 3), opt(r.duration.duration_s, 4))
                 }
                 Role::Reference => (
                     "—".into(),

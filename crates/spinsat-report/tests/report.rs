@@ -175,11 +175,16 @@ struct Runs {
 }
 
 fn runs(s: &Scenario, name: &str) -> Runs {
-    let case = s.case(name).unwrap().clone();
-    let grid = match case.model {
-        ModelKind::Unfold => times(0.3, 0.01),
-        ModelKind::Expand => times(0.15, 0.0025),
+    let mut case = s.case(name).unwrap().clone();
+    // The synthetic runs span a shorter horizon on a coarser grid: the case says so, as
+    // the verdict's identity checks require.
+    let (end_s, step_s) = match case.model {
+        ModelKind::Unfold => (0.3, 0.01),
+        ModelKind::Expand => (0.15, 0.0025),
     };
+    case.end_s = end_s;
+    case.output_step_s = step_s;
+    let grid = times(end_s, step_s);
     let make = |v: Variant| match case.model {
         ModelKind::Unfold => unfold_run(s, &case, v, &grid),
         ModelKind::Expand => expand_run(s, &case, v, &grid),
@@ -394,7 +399,7 @@ fn report_states_definitions_tolerances_and_given_tables() {
         "within 2 % of α0",
         "every stop tie stays taut",
         "Stop pulses",
-        "max|H − H(0)| / |H(0)| ≤ 1e-10",
+        "max|H − H(0)| / |H(0)| ≤ 1e-12",
         "max|H − H(0)| / |H(0)| ≤ 1e-5",
         "expected",
         "| 1e-4 | 3e-3 |",

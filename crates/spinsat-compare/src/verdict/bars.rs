@@ -134,15 +134,18 @@ impl Bars {
         }
     }
 
-    /// The default bars of `model`, a few times the agreement that the coupled analytic
-    /// model reaches against the rapier reference at their default settings (the gate
-    /// tests measure it), and far below what the published ("paper") formulation or a
-    /// model with one wrong term gives:
-    /// * model U — e_ω, F_d, M_d NRMSE ≤ 1e-6 and max |Δα| ≤ 1e-6 rad: the reference's
-    ///   own error is ≈ 1.4e-7, 2.9e-7, 1.4e-7 and 5e-8 rad; the paper form is at 0.6–1.
-    /// * model E — e_ω NRMSE ≤ 1e-4; every pulse matched; onsets within 1e-6 s; impulses
-    ///   and peaks within 3e-4; F_d, M_d NRMSE outside the pulse windows ≤ 1e-3. A model
-    ///   that damps dΔ/dt instead of Δ̇ is at e_ω 7e-4, impulses 1.1e-3, peaks 2e-3.
+    /// The default bars of `model`: a few times the agreement that the coupled analytic
+    /// model reaches against the rapier reference at their default settings (measured by
+    /// the gate tests on the default fixture, where the reference's own error, measured
+    /// against a finer run, is of the same order), and orders of magnitude below what the
+    /// published ("paper") formulation or a model with one wrong term gives:
+    /// * model U — e_ω, F_d, M_d NRMSE ≤ 1e-6 and max |Δα| ≤ 1e-6 rad: measured 1.4e-7,
+    ///   2.8e-7, 1.5e-7 and 5e-8 rad; the paper form is at 0.6–1.
+    /// * model E — e_ω NRMSE ≤ 1e-6 (measured 1.2e-7–1.7e-7); every pulse matched; onsets
+    ///   within 1e-7 s (measured 1.3e-8–3.1e-8 s); impulses within 2e-5 and peaks within
+    ///   3e-5 (measured 3.2e-6 and 7.0e-6); F_d, M_d NRMSE outside the pulse windows ≤
+    ///   1e-4 (measured 1.4e-5 and 6.6e-6). A model that damps dΔ/dt instead of Δ̇ is at
+    ///   e_ω 7e-4, impulses 1.1e-3, peaks 2e-3; the paper form at e_ω ≈ 1.
     pub fn default_for(model: ModelKind) -> Bars {
         let bars = match model {
             ModelKind::Unfold => vec![
@@ -152,13 +155,13 @@ impl Bars {
                 (Measure::HingeAngle, 1e-6),
             ],
             ModelKind::Expand => vec![
-                (Measure::EOmega, 1e-4),
+                (Measure::EOmega, 1e-6),
                 (Measure::PulseCount, 0.0),
-                (Measure::PulseOnset, 1e-6),
-                (Measure::PulseImpulse, 3e-4),
-                (Measure::PulsePeak, 3e-4),
-                (Measure::FdOutsidePulses, 1e-3),
-                (Measure::MdOutsidePulses, 1e-3),
+                (Measure::PulseOnset, 1e-7),
+                (Measure::PulseImpulse, 2e-5),
+                (Measure::PulsePeak, 3e-5),
+                (Measure::FdOutsidePulses, 1e-4),
+                (Measure::MdOutsidePulses, 1e-4),
             ],
         };
         Bars {

@@ -177,10 +177,13 @@ pub struct Comparison<'a> {
     grid_note: String,
     not_checked: Vec<String>,
     /// Model E: the pulses of both files, or why there are none.
-    pulses: Option<Result<PulsePair, String>>,
+    pulses: Option<Result<PulsePair, Missing>>,
     dev: [Deviations; 2],
     fd: [Series<Vector3<f64>>; 2],
     md: [Series<Vector3<f64>>; 2],
+    /// Each file's loads on its own rows (the whole-trace NRMSE of model E is taken on
+    /// the union of both, where each jump stays where its file has it).
+    loads: [Loads; 2],
     grid: Vec<f64>,
 }
 
@@ -235,7 +238,11 @@ impl<'a> Comparison<'a> {
         ];
         // Pulses (model E) from each file's own rows.
         let pulses = match case.model {
-            ModelKind::Expand => Some(pulses_of(scenario, case, subject, reference)?),
+            ModelKind::Expand => Some(match pulses_of(scenario, case, subject, reference) {
+                Ok(Ok(p)) => Ok(p),
+                Ok(Err(no_states)) => Err(Missing::NoStates(no_states)),
+                Err(too_coarse) => Err(Missing::TooCoarse(too_coarse)),
+            }),
             ModelKind::Unfold => None,
         };
         // Each file's loads jump at the releases and at its own tightenings.
@@ -271,6 +278,7 @@ impl<'a> Comparison<'a> {
             dev,
             fd: [ls.fd_b0_n.resample(&grid)?, lr.fd_b0_n.resample(&grid)?],
             md: [ls.md_b0_n_m.resample(&grid)?, lr.md_b0_n_m.resample(&grid)?],
+            loads: [ls, lr],
             grid,
         })
     }
@@ -343,9 +351,10 @@ impl<'a> Comparison<'a> {
                             ));
                         }
                     }
+                    Some(Err(Missing::TooCoarse(e))) => return Err(e.clone()),
                     other => {
                         let why = match other {
-                            Some(Err(why)) => why.clone(),
+                            Some(Err(Missing::NoStates(why))) => why.clone(),
                             _ => "no pulses".into(),
                         };
                         for m in [
@@ -360,16 +369,19 @@ impl<'a> Comparison<'a> {
                         }
                     }
                 }
-                let shown = "across the pulses: measures the onset shift, not judged";
+                // On the union of both files' rows, each jump where its file has it.
+                let shown =
+                    "across the pulses, on both files' rows: measures the onset shift, not judged";
+                let [ls, lr] = &self.loads;
                 lines.push(line(
                     Measure::Fd,
-                    nrmse_or_inf(fd_s, fd_r)?,
+                    nrmse_or_inf(&ls.fd_b0_n, &lr.fd_b0_n)?,
                     &Bars::none(),
                     shown.into(),
                 ));
                 lines.push(line(
                     Measure::Md,
-                    nrmse_or_inf(md_s, md_r)?,
+                    nrmse_or_inf(&ls.md_b0_n_m, &lr.md_b0_n_m)?,
                     &Bars::none(),
                     shown.into(),
                 ));
@@ -456,6 +468,14 @@ fn hinge_line(
 }
 
 type PulsePair = (Vec<Pulse>, Vec<Pulse>);
+
+/// Why a comparison has no pulses.
+enum Missing {
+    /// A file holds no IPS states: the pulse lines are not computed.
+    NoStates(String),
+    /// A file resolves a pulse too coarsely: the verdict cannot be had.
+    TooCoarse(CompareError),
+}
 
 /// The stop pulses of both files, or why they cannot be had (a file without IPS states).
 /// A file that resolves a pulse by fewer than [`MIN_PULSE_ROWS`] rows cannot be judged.
