@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use spinsat_newton_euler::{Model, Settings};
-use spinsat_rapier::{ConvergenceTable, ReferenceSettings};
+use spinsat_rapier::{ConvergenceTable, ReferenceAccuracy, ReferenceSettings};
 use spinsat_report::{CaseRuns, ReportFile, ReportInput};
 use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
 
@@ -79,19 +79,85 @@ pub fn convergence_steps(model: ModelKind) -> &'static [f64] {
     }
 }
 
-/// The reference convergence study on the first U and the first E case.
-pub fn convergence(scenario: &Scenario) -> Result<Vec<ConvergenceTable>> {
-    let cases: Vec<&Case> = [ModelKind::Unfold, ModelKind::Expand]
+/// What the report says about the reference's own accuracy.
+pub struct ReferenceStudies {
+    /// Error against step size, measured order, Richardson pairs (first U and E case).
+    pub convergence: Vec<ConvergenceTable>,
+    /// The default reference's error against a finer one (first U and E case).
+    pub accuracy: Vec<ReferenceAccuracy>,
+}
+
+/// The first case of each model.
+fn first_cases(scenario: &Scenario) -> Vec<&Case> {
+    [ModelKind::Unfold, ModelKind::Expand]
         .iter()
         .filter_map(|m| scenario.cases.iter().find(|c| c.model == *m))
-        .collect();
-    cases
-        .par_iter()
-        .map(|case| {
-            spinsat_rapier::convergence_study(scenario, case, convergence_steps(case.model))
-                .with_context(|| format!("reference convergence study, case `{}`", case.name))
-        })
         .collect()
+}
+
+/// The reference convergence study and the default reference's accuracy on the first U
+/// and the first E case, in parallel.
+pub fn convergence(scenario: &Scenario) -> Result<ReferenceStudies> {
+    let cases = first_cases(scenario);
+    let (convergence, accuracy) = rayon::join(
+        || {
+            cases
+                .par_iter()
+                .map(|case| {
+                    spinsat_rapier::convergence_study(scenario, case, convergence_steps(case.model))
+                        .with_context(|| {
+                            format!("reference convergence study, case `{}`", case.name)
+                        })
+                })
+                .collect::<Result<Vec<_>>>()
+        },
+        || {
+            cases
+                .par_iter()
+                .map(|case| {
+                    spinsat_rapier::reference_accuracy(scenario, case)
+                        .with_context(|| format!("accuracy of the reference, case `{}`", case.name))
+                })
+                .collect::<Result<Vec<_>>>()
+        },
+    );
+    Ok(ReferenceStudies {
+        convergence: convergence?,
+        accuracy: accuracy?,
+    })
+}
+
+/// The default reference's error against the finer one, as markdown.
+pub fn accuracy_markdown(rows: &[ReferenceAccuracy]) -> String {
+    let mut md = String::from(
+        "The reference the report uses, measured against a finer one on its own rows (every row; for model E the pulses matched per IPS in order, and F_d, M_d also outside the pulse windows):\n\n",
+    );
+    md += "| case | measured | against | e_ω NRMSE | F_d NRMSE | M_d NRMSE | F_d NRMSE outside pulses | M_d NRMSE outside pulses | max Δα (rad) | onset max (s) | impulse max (rel) | peak max (rel) | pulses |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for a in rows {
+        let e = a.model == ModelKind::Expand;
+        let dash = |x: f64, show: bool| if show { sig(x) } else { "–".into() };
+        md += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            a.case,
+            a.measured,
+            a.against,
+            sig(a.e_omega_nrmse),
+            sig(a.fd_nrmse),
+            sig(a.md_nrmse),
+            dash(a.fd_nrmse_outside_pulses, e),
+            dash(a.md_nrmse_outside_pulses, e),
+            dash(a.alpha_max_rad, !e),
+            dash(a.onset_max_s, e),
+            dash(a.impulse_max_rel, e),
+            dash(a.peak_max_rel, e),
+            if e {
+                format!("{} / {}", a.pulses, a.pulses_finer)
+            } else {
+                "–".into()
+            },
+        );
+    }
+    md + "\n"
 }
 
 fn sig(x: f64) -> String {
@@ -191,7 +257,7 @@ fn locked_version(krate: &str) -> String {
 pub fn report_files(
     scenario: &Scenario,
     results: &[CaseResult],
-    convergence: &[ConvergenceTable],
+    studies: &ReferenceStudies,
     fixture_label: &str,
 ) -> Result<Vec<ReportFile>> {
     let r = ReferenceSettings::default();
@@ -207,7 +273,8 @@ pub fn report_files(
                 reference: &c.reference,
             })
             .collect(),
-        convergence_md: convergence_markdown(convergence),
+        convergence_md: accuracy_markdown(&studies.accuracy)
+            + &convergence_markdown(&studies.convergence),
         settings: vec![
             (
                 "analytic models".into(),

@@ -10,13 +10,12 @@ use std::sync::OnceLock;
 
 use spinsat::pipeline::{self, CaseResult};
 use spinsat_compare::{Bars, Measure, Status, Subject, VerdictTable, judge};
-use spinsat_rapier::ConvergenceTable;
 use spinsat_scenario::{ModelKind, Scenario, Trajectory};
 
 struct Runs {
     scenario: Scenario,
     results: Vec<CaseResult>,
-    convergence: Vec<ConvergenceTable>,
+    studies: pipeline::ReferenceStudies,
 }
 
 fn runs() -> &'static Runs {
@@ -24,11 +23,11 @@ fn runs() -> &'static Runs {
     RUNS.get_or_init(|| {
         let scenario = Scenario::paper();
         let results = pipeline::run_all(&scenario, &|_, _| {}).expect("every model runs");
-        let convergence = pipeline::convergence(&scenario).expect("the convergence study runs");
+        let studies = pipeline::convergence(&scenario).expect("the convergence study runs");
         Runs {
             scenario,
             results,
-            convergence,
+            studies,
         }
     })
 }
@@ -93,9 +92,36 @@ fn reference_paper_form_fails_its_verdict_naming_the_measures() {
     }
 }
 
+/// The reference's accuracy as it is delivered (the default settings, whole cases) against
+/// a finer one — what the report's section 5 prints. The targets: e_ω NRMSE ≤ 1e-5; for
+/// model E every pulse found, onsets within 0.2 µs, impulses and peaks within 1e-4, F_d and
+/// M_d outside the pulses within 1e-4; for model U the loads within 1e-5.
+#[test]
+fn reference_default_accuracy_against_a_finer_reference() {
+    for a in &runs().studies.accuracy {
+        println!("{a:?}");
+        assert!(a.e_omega_nrmse <= 1e-5, "{}: {a:?}", a.case);
+        match a.model {
+            ModelKind::Unfold => {
+                assert!(a.fd_nrmse <= 1e-5 && a.md_nrmse <= 1e-5, "{a:?}");
+                assert!(a.alpha_max_rad <= 1e-6, "{a:?}");
+            }
+            ModelKind::Expand => {
+                assert!(a.pulses > 0 && a.pulses == a.pulses_finer, "{a:?}");
+                assert!(a.onset_max_s <= 2e-7, "{a:?}");
+                assert!(a.impulse_max_rel <= 1e-4 && a.peak_max_rel <= 1e-4, "{a:?}");
+                assert!(
+                    a.fd_nrmse_outside_pulses <= 1e-4 && a.md_nrmse_outside_pulses <= 1e-4,
+                    "{a:?}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn reference_converges_at_first_order() {
-    for t in &runs().convergence {
+    for t in &runs().studies.convergence {
         let orders: Vec<f64> = t.rows.iter().filter_map(|r| r.order).collect();
         println!("{}: orders {orders:?}", t.case);
         assert!(!orders.is_empty());
@@ -114,7 +140,7 @@ fn report_in_the_repository_is_fresh() {
     let files = pipeline::report_files(
         &r.scenario,
         &r.results,
-        &r.convergence,
+        &r.studies,
         "embedded fixtures/paper.toml",
     )
     .unwrap();
