@@ -310,6 +310,10 @@ fn run_reference(
     // The reference holds its runs (a Richardson pair and the result) in memory.
     spinsat::preflight::check_memory(scenario, std::slice::from_ref(case), 3.0)?;
     let mut settings = spinsat_rapier::ReferenceSettings::default();
+    settings.budget = spinsat_rapier::RunBudget {
+        max_steps: args.max_steps,
+        timeout: Some(timeout(args.timeout)?),
+    };
     if let Some(dt) = args.ref_dt {
         match case.model {
             spinsat_scenario::ModelKind::Unfold => settings.dt_s = dt,

@@ -324,7 +324,13 @@ fn run_reference(s: &Scenario, case_index: usize, plan: &Plan) -> Outcome {
         plan.horizon_s
             .max((s.ips.count as f64 - 1.0) * case.interval_s + plan.horizon_s / 3.0),
     );
-    let settings = spinsat_rapier::ReferenceSettings::default();
+    let settings = spinsat_rapier::ReferenceSettings {
+        budget: spinsat_rapier::RunBudget {
+            max_steps: 10_000_000,
+            timeout: Some(plan.timeout),
+        },
+        ..Default::default()
+    };
     if crate::preflight::check_size(s, &case, plan.max_csv_bytes).is_err() {
         return Outcome::RunError(
             "reference (refused before integrating: output too large)".into(),
@@ -335,6 +341,9 @@ fn run_reference(s: &Scenario, case_index: usize, plan: &Plan) -> Outcome {
     })) {
         Err(e) => Outcome::Panic(panic_text(e.as_ref())),
         Ok(Ok(_)) => Outcome::Ran("reference".into()),
+        Ok(Err(spinsat_rapier::ReferenceError::Budget { .. })) => {
+            Outcome::Budget("reference".into())
+        }
         Ok(Err(e)) => Outcome::RunError(format!("reference ({})", kind_of(&e.to_string()))),
     }
 }

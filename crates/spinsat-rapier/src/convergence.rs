@@ -21,6 +21,7 @@ use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
 use crate::run::{Pulse, RunOutput};
+use crate::settings::Deadline;
 use crate::simulate::{end_of, free_flight_run, output_times};
 use crate::{ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
@@ -146,7 +147,8 @@ pub fn convergence_study_with(
     match case.model {
         ModelKind::Unfold => {
             let mut runs: Vec<(RunOutput, f64)> = Vec::new();
-            let model = UnfoldModel::new(scenario, case);
+            let mut model = UnfoldModel::new(scenario, case);
+            model.deadline = Deadline::start(&settings.budget);
             let outputs = output_times(case, &model.release_s, finest);
             for (i, &dt) in dts.iter().enumerate() {
                 let t0 = Instant::now();
@@ -201,7 +203,8 @@ pub fn convergence_study_with(
             })
         }
         ModelKind::Expand => {
-            let model = ExpandModel::new(scenario, case);
+            let mut model = ExpandModel::new(scenario, case);
+            model.deadline = Deadline::start(&settings.budget);
             let refine = settings.expand_pulse_refinement;
             let end_s = end_of(case);
             let n = dts.len();

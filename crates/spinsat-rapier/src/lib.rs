@@ -176,6 +176,6 @@ pub use convergence::{
     convergence_study_with, trajectory_errors,
 };
 pub use run::{Pulse, StepLoads, StopEvent};
-pub use settings::{JointKind, ReferenceError, ReferenceSettings};
+pub use settings::{JointKind, ReferenceError, ReferenceSettings, RunBudget};
 pub use simulate::{Reference, free_flight, simulate, simulate_detailed, simulate_with_progress};
 pub use study::{ReferenceAccuracy, finer_settings, reference_accuracy, reference_accuracy_with};

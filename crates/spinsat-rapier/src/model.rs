@@ -12,6 +12,7 @@ use rapier3d_f64::prelude::{Pose, Rotation};
 use spinsat_scenario::{Case, IpsShape, Scenario};
 
 use crate::convert::{m_from, m_to, v_from, v_to};
+use crate::settings::Deadline;
 
 /// Relative thickness t/R_s of the two-ball thin shell: inertia error (5/12)(t/R)² ≈ 4e-11,
 /// rounding of the difference of the two balls ≈ 1e-16·R/t ≈ 5e-12.
@@ -167,6 +168,8 @@ pub(crate) struct UnfoldModel {
     /// Release times t_k, s.
     pub release_s: Vec<f64>,
     pub initial: InitialState,
+    /// What a run of the model may spend.
+    pub deadline: Deadline,
 }
 
 /// Initial state of the satellite (and of the co-rotating stowed IPS).
@@ -197,6 +200,7 @@ impl UnfoldModel {
             })
             .collect();
         UnfoldModel {
+            deadline: Deadline::default(),
             n,
             satellite: satellite_inertial(scenario),
             hinge_m: (0..n)
@@ -286,6 +290,8 @@ pub(crate) struct ExpandModel {
     /// Release times t_k, s.
     pub release_s: Vec<f64>,
     pub initial: InitialState,
+    /// What a run of the model may spend.
+    pub deadline: Deadline,
 }
 
 impl ExpandModel {
@@ -293,6 +299,7 @@ impl ExpandModel {
         let n = scenario.ips.count;
         let e = &scenario.expand;
         ExpandModel {
+            deadline: Deadline::default(),
             n,
             satellite: satellite_inertial(scenario),
             sphere: sphere_inertial(scenario),

@@ -36,6 +36,77 @@ pub struct ReferenceSettings {
     /// Model E: Richardson extrapolation from runs at `expand_dt_s · richardson_ratio` and
     /// `expand_dt_s`.
     pub expand_richardson: bool,
+    /// What the computation may spend before it is ended with an error.
+    pub budget: RunBudget,
+}
+
+/// What one reference computation may spend: rapier steps per run, and wall-clock time
+/// for all its runs. A valid but pathological fixture (event location that never ends,
+/// a chattering stop) is ended with an error naming the time reached, never a hang.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunBudget {
+    /// Most rapier steps of one run (event location included). The default cases take
+    /// 2e5–8e5.
+    pub max_steps: u64,
+    /// Wall-clock limit of the whole computation, if any.
+    pub timeout: Option<std::time::Duration>,
+}
+
+impl Default for RunBudget {
+    /// 1e9 steps (hours of work), no wall-clock limit.
+    fn default() -> RunBudget {
+        RunBudget {
+            max_steps: 1_000_000_000,
+            timeout: None,
+        }
+    }
+}
+
+/// A [`RunBudget`] being spent: checked at every rapier step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Deadline {
+    max_steps: u64,
+    until: Option<std::time::Instant>,
+}
+
+impl Default for Deadline {
+    fn default() -> Deadline {
+        Deadline::start(&RunBudget::default())
+    }
+}
+
+impl Deadline {
+    /// Start spending `budget` now.
+    pub fn start(budget: &RunBudget) -> Deadline {
+        Deadline {
+            max_steps: budget.max_steps,
+            until: budget.timeout.map(|d| std::time::Instant::now() + d),
+        }
+    }
+
+    /// A run has taken `steps` steps and reached `t_s`: an error once the budget is spent
+    /// (the clock is read every 4096 steps).
+    pub fn check(&self, steps: u64, t_s: f64) -> Result<(), ReferenceError> {
+        if steps > self.max_steps {
+            return Err(ReferenceError::Budget {
+                t_s,
+                what: format!(
+                    "{steps} rapier steps, more than max_steps = {}",
+                    self.max_steps
+                ),
+            });
+        }
+        if steps.is_multiple_of(4096)
+            && let Some(until) = self.until
+            && std::time::Instant::now() > until
+        {
+            return Err(ReferenceError::Budget {
+                t_s,
+                what: format!("the wall-clock limit after {steps} rapier steps of this run"),
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for ReferenceSettings {
@@ -50,6 +121,7 @@ impl Default for ReferenceSettings {
             expand_dt_s: 1e-5,
             expand_pulse_refinement: 1000,
             expand_richardson: true,
+            budget: RunBudget::default(),
         }
     }
 }
@@ -101,6 +173,12 @@ impl ReferenceSettings {
                 message: format!("must be in 1..=1000, got {}", self.expand_pulse_refinement),
             });
         }
+        if self.budget.max_steps == 0 {
+            return Err(ReferenceError::BadSettings {
+                field: "budget.max_steps",
+                message: "must be at least 1".into(),
+            });
+        }
         if self.richardson_ratio < 2 || self.richardson_ratio > 1000 {
             return Err(ReferenceError::BadSettings {
                 field: "richardson_ratio",
@@ -127,6 +205,14 @@ pub enum ReferenceError {
     BadScenario {
         /// What is wrong.
         message: String,
+    },
+    /// The computation spent its budget ([`RunBudget`]).
+    #[error("the reference spent its budget at t = {t_s} s: {what}")]
+    Budget {
+        /// Simulated time reached, s.
+        t_s: f64,
+        /// Which limit, and the work done.
+        what: String,
     },
     /// A state became non-finite or ran away.
     #[error("the rapier run diverged at t = {t_s} s: body `{body}`: {message}")]

@@ -6,6 +6,7 @@ use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 use crate::model::{ExpandModel, UnfoldModel};
 use crate::run::{Pulse, RunOutput, StepLoads, StopEvent};
 use crate::schedule::{Clock, insert_times};
+use crate::settings::Deadline;
 use crate::{JointKind, ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
 /// A reference trajectory with what the run knows besides it.
@@ -86,7 +87,8 @@ pub(crate) fn simulate_on(
     let ratio = settings.richardson_ratio as f64;
     match case.model {
         ModelKind::Unfold => {
-            let model = UnfoldModel::new(scenario, case);
+            let mut model = UnfoldModel::new(scenario, case);
+            model.deadline = Deadline::start(&settings.budget);
             let outputs = rows.map_or_else(
                 || output_times(case, &model.release_s, settings.dt_s),
                 |(t, _)| t.to_vec(),
@@ -125,7 +127,8 @@ fn simulate_expand(
     progress: &dyn Fn(f64),
 ) -> Result<Reference, ReferenceError> {
     let ratio = settings.richardson_ratio as f64;
-    let model = ExpandModel::new(scenario, case);
+    let mut model = ExpandModel::new(scenario, case);
+    model.deadline = Deadline::start(&settings.budget);
     let dt = settings.expand_dt_s;
     let refine = settings.expand_pulse_refinement;
     let coarse_dt = dt * ratio;

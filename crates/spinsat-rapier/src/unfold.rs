@@ -499,6 +499,7 @@ fn drive(
         let h_s = t_next - t_s;
         sim.step(h_s);
         out.steps += 1;
+        model.deadline.check(out.steps, t_next)?;
         if out.steps % report_every == 0 {
             progress((t_next / end_s).min(1.0));
         }

@@ -306,6 +306,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
         self.sim.apply(&conns, &now);
         self.sim.step(h_full);
         self.steps += 1;
+        self.model.deadline.check(self.steps, t_s)?;
 
         // Did a tie switch within the step? Locate the earliest switch. (The switching
         // functions and the pulse bookkeeping read only the tie's stretch and its tension if
