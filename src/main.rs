@@ -309,10 +309,12 @@ fn run_reference(
     spinsat::preflight::check_disk(scenario, case, &args.csv, 1.0)?;
     // The reference holds its runs (a Richardson pair and the result) in memory.
     spinsat::preflight::check_memory(scenario, std::slice::from_ref(case), 3.0)?;
-    let mut settings = spinsat_rapier::ReferenceSettings::default();
-    settings.budget = spinsat_rapier::RunBudget {
-        max_steps: args.max_steps,
-        timeout: Some(timeout(args.timeout)?),
+    let mut settings = spinsat_rapier::ReferenceSettings {
+        budget: spinsat_rapier::RunBudget {
+            max_steps: args.max_steps,
+            timeout: Some(timeout(args.timeout)?),
+        },
+        ..Default::default()
     };
     if let Some(dt) = args.ref_dt {
         match case.model {
