@@ -485,3 +485,68 @@ fn cli_report_and_golden_never_replace_a_folder_they_did_not_write() {
         assert_eq!(std::fs::read_dir(p.join("mine")).unwrap().count(), 1);
     }
 }
+
+#[test]
+fn cli_a_pathological_fixture_ends_with_the_time_and_the_body_never_a_hang() {
+    // A stop stiffness of 1e300 N/m: valid, but no step can integrate the tightening.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let text = spinsat_scenario::PAPER_FIXTURE_TOML.replacen(
+        "stiffness_n_per_m = 1.0e8",
+        "stiffness_n_per_m = 1.0e300",
+        1,
+    );
+    std::fs::write(p.join("stiff.toml"), text).unwrap();
+    let start = std::time::Instant::now();
+    for model in ["coupled", "paper", "reference"] {
+        let o = spinsat(
+            p,
+            &[
+                "run",
+                "--case",
+                "expand-te0.01",
+                "--model",
+                model,
+                "--csv",
+                "x.csv",
+                "--fixture",
+                "stiff.toml",
+                "--timeout",
+                "20",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(2), "{model}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains("ips1") || err.contains("stability"),
+            "{model}: {err}"
+        );
+        assert!(!p.join("x.csv").exists());
+    }
+    // The budget ends a run the fixture lets crawl: a step budget far below the case's need.
+    let o = spinsat(
+        p,
+        &[
+            "run",
+            "--case",
+            "expand-te0.01",
+            "--model",
+            "coupled",
+            "--csv",
+            "x.csv",
+            "--max-steps",
+            "500",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("budget") && stderr(&o).contains("t = "),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        start.elapsed().as_secs() < 60,
+        "the runs took {:?}",
+        start.elapsed()
+    );
+}

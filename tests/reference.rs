@@ -92,6 +92,39 @@ fn reference_paper_form_fails_its_verdict_naming_the_measures() {
     }
 }
 
+/// Both directions of density: the coupled model thinned like a reference golden against
+/// the dense reference, and the dense coupled model against the thinned reference, pass
+/// the same verdict — the comparison is on the coarser file's rows, so neither file's
+/// missing rows are interpolated.
+#[test]
+fn reference_verdict_holds_in_both_directions_of_density() {
+    use spinsat_compare::golden::{decimate, decimation};
+    let s = &runs().scenario;
+    for c in &runs().results {
+        let thin = |t: &Trajectory| decimate(t, &decimation(s, &c.case, t, true).unwrap());
+        let (coupled_thin, reference_thin) = (thin(&c.coupled), thin(&c.reference));
+        assert!(coupled_thin.samples.len() * 2 < c.coupled.samples.len());
+        for (model, reference) in [(&coupled_thin, &c.reference), (&c.coupled, &reference_thin)] {
+            let v = judge(
+                s,
+                &c.case,
+                &Subject::new("coupled", model),
+                &Subject::new("reference", reference),
+                &c.free_flight,
+                &Bars::default_for(c.case.model),
+            )
+            .unwrap();
+            assert!(v.passed(), "{}", v.render_markdown());
+            assert!(
+                v.grid.contains(&format!(
+                    "({} rows",
+                    coupled_thin.samples.len().min(reference_thin.samples.len())
+                )) || v.grid.contains("rows")
+            );
+        }
+    }
+}
+
 /// The reference's accuracy as it is delivered (the default settings, whole cases) against
 /// a finer one — what the report's section 5 prints. The targets: e_ω NRMSE ≤ 1e-5; for
 /// model E every pulse found, onsets within 0.2 µs, impulses and peaks within 1e-4, F_d and

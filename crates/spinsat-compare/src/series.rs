@@ -384,6 +384,23 @@ impl<V: Value> Series<V> {
         Series::with_jumps(t, v, j)
     }
 
+    /// The samples inside [t0_s, t1_s] only (no value interpolated at the ends), or None
+    /// when fewer than two lie there. Jumps between them are kept.
+    pub fn samples_within(&self, t0_s: f64, t1_s: f64) -> Option<Self> {
+        let lo = self.t_s.partition_point(|&x| x < t0_s);
+        let hi = self.t_s.partition_point(|&x| x <= t1_s);
+        if hi < lo + 2 {
+            return None;
+        }
+        let mut jump_before = self.jump_before[lo..hi].to_vec();
+        jump_before[0] = false;
+        Some(Series {
+            t_s: self.t_s[lo..hi].to_vec(),
+            values: self.values[lo..hi].to_vec(),
+            jump_before,
+        })
+    }
+
     /// The series with `f` applied to every value (same times, same jumps).
     pub fn map<W: Value>(&self, f: impl Fn(V) -> W) -> Series<W> {
         Series {

@@ -347,7 +347,7 @@ impl<'a> Comparison<'a> {
                                 x,
                                 bars,
                                 format!(
-                                    "{} pulse windows excluded ({} s in all)",
+                                    "{} pulse windows left out ({} s in all)",
                                     windows.len(),
                                     crate::fmt_sig(covered, 3)
                                 ),

@@ -182,8 +182,8 @@ pub(super) fn pulse_windows(
     merged
 }
 
-/// NRMSE of `model` against `reference` over their span minus `windows`, and the time the
-/// windows cover.
+/// NRMSE of `model` against `reference` over their span minus `windows` (on the rows
+/// between the windows), and the time left out.
 pub(super) fn nrmse_outside(
     model: &Series<Vector3<f64>>,
     reference: &Series<Vector3<f64>>,
@@ -194,7 +194,6 @@ pub(super) fn nrmse_outside(
     let (t0, t1) = (r.start_s(), r.end_s());
     let mut gaps = Vec::new();
     let mut at = t0;
-    let mut covered = 0.0;
     for &(a, b) in windows {
         let (a, b) = (a.max(t0), b.min(t1));
         if b <= a {
@@ -203,16 +202,20 @@ pub(super) fn nrmse_outside(
         if a > at {
             gaps.push((at, a));
         }
-        covered += b - a.max(at);
         at = at.max(b);
     }
     if t1 > at {
         gaps.push((at, t1));
     }
-    let (mut num, mut den) = (0.0, 0.0);
+    // Only the rows inside each gap: a value interpolated at a window's edge would carry
+    // the difference inside the pulse out of it (across a base step of the coarser file).
+    let (mut num, mut den, mut spanned) = (0.0, 0.0, 0.0);
     for (a, b) in gaps {
-        num += d.window(a, b)?.integral_norm_sq();
-        den += r.window(a, b)?.integral_norm_sq();
+        if let (Some(dg), Some(rg)) = (d.samples_within(a, b), r.samples_within(a, b)) {
+            num += dg.integral_norm_sq();
+            den += rg.integral_norm_sq();
+            spanned += rg.duration_s();
+        }
     }
-    Ok((ratio(num.sqrt(), den.sqrt()), covered))
+    Ok((ratio(num.sqrt(), den.sqrt()), (t1 - t0) - spanned))
 }
