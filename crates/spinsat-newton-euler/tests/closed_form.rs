@@ -19,6 +19,8 @@ fn case(model: ModelKind, interval_s: f64, end_s: f64, step_s: f64) -> Case {
         output_step_s: step_s,
         event_step_s: None,
         event_window_s: 0.0,
+        latch: false,
+        ips: vec![spinsat_scenario::IpsCase::nominal(2.0); 3],
     }
 }
 

@@ -414,3 +414,74 @@ fn validation_overrides_set_fields_by_the_paths_errors_use() {
     }
     assert!(Override::parse("no-equals-sign").is_err());
 }
+
+#[test]
+fn validation_per_ips_case_entries_and_dispersions() {
+    let with_case = |extra: &str| {
+        let text = PAPER_FIXTURE_TOML.replacen(
+            "output_step_s = 1.0e-3\n\n[[case]]\nname = \"unfold-te0.4\"",
+            &format!("output_step_s = 1.0e-3\n{extra}\n\n[[case]]\nname = \"unfold-te0.4\""),
+            1,
+        );
+        Scenario::from_toml_str(&text, "ips.toml")
+    };
+    let s = with_case(
+        "latch = true\n[[case.ips]]\nindex = 3\nstuck = true\n[[case.ips]]\nindex = 2\nrelease_delay_s = 0.05\nmass_kg = 2.5\nstiffness_scale = 0.5",
+    )
+    .unwrap();
+    let c = &s.cases[0];
+    assert!(c.latch);
+    assert_eq!(c.release_times_s(3), vec![0.0, 0.01 + 0.05, f64::INFINITY]);
+    assert_eq!(c.ips[1].mass_kg, 2.5);
+    assert_eq!(c.ips[1].stiffness_scale, 0.5);
+    assert!(c.ips[0].is_nominal(2.0) && c.is_off_nominal(2.0));
+    for (extra, needle) in [
+        ("[[case.ips]]\nindex = 4", "case[0].ips[0].index"),
+        (
+            "[[case.ips]]\nindex = 1\n[[case.ips]]\nindex = 1",
+            "two entries",
+        ),
+        (
+            "[[case.ips]]\nindex = 1\nmass_kg = 0.0",
+            "case[0].ips[0].mass_kg",
+        ),
+        (
+            "[[case.ips]]\nindex = 1\nstuck = true\nrelease_delay_s = 0.1",
+            "never released",
+        ),
+        (
+            "[[case.ips]]\nindex = 1\nrelease_delay_s = 5.0",
+            "case[0].end_s",
+        ),
+        ("[[case.ips]]\nindex = 1\nspin = 3.0", "unknown field"),
+    ] {
+        let e = with_case(extra).unwrap_err().to_string();
+        assert!(e.contains(needle), "{extra}: {e}");
+    }
+    let disp =
+        |text: &str| Scenario::from_toml_str(&format!("{PAPER_FIXTURE_TOML}\n{text}"), "mc.toml");
+    let s = disp(
+        "[[dispersion]]\npath = \"ips[*].mass_kg\"\nnormal = { sigma = 0.05, relative = true, clip_sigma = 3.0 }\n[[dispersion]]\npath = \"unfold.stiffness_per_s2\"\nuniform = [90.0, 110.0]",
+    )
+    .unwrap();
+    assert_eq!(s.dispersions.len(), 2);
+    assert!(s.dispersions[0].per_ips() && !s.dispersions[1].per_ips());
+    for (text, needle) in [
+        (
+            "[[dispersion]]\npath = \"ips[*].radius\"\nuniform = [0.0, 1.0]",
+            "not a per-IPS field",
+        ),
+        (
+            "[[dispersion]]\npath = \"ips.mass_kg\"\nuniform = [2.0, 1.0]",
+            "is empty",
+        ),
+        (
+            "[[dispersion]]\npath = \"ips.mass_kg\"\nnormal = { sigma = -1.0 }",
+            "dispersion[0].normal.sigma",
+        ),
+        ("[[dispersion]]\npath = \"ips.mass_kg\"", "missing"),
+    ] {
+        let e = disp(text).unwrap_err().to_string();
+        assert!(e.contains(needle), "{text}: {e}");
+    }
+}

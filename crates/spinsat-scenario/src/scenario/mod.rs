@@ -14,7 +14,10 @@ use crate::error::ScenarioError;
 use crate::mass::{self, MassProperties};
 
 pub use overrides::Override;
-pub use params::{Case, ExpandParams, IpsSet, IpsShape, ModelKind, Satellite, UnfoldParams};
+pub use params::{
+    Case, Dispersion, ExpandParams, IpsCase, IpsSet, IpsShape, Law, ModelKind, Satellite,
+    UnfoldParams,
+};
 use raw::RawScenario;
 use validate::{syntax_error, validate};
 
@@ -50,6 +53,8 @@ pub struct Scenario {
     pub expand: ExpandParams,
     /// The working conditions, in fixture order.
     pub cases: Vec<Case>,
+    /// The fields a Monte Carlo study draws (`[[dispersion]]`), in fixture order.
+    pub dispersions: Vec<Dispersion>,
     /// What validation let through but a user should hear: an output step that does not
     /// resolve a case, … (each names the file and the field path).
     pub warnings: Vec<String>,

@@ -171,12 +171,104 @@ pub struct Case {
     pub event_step_s: Option<f64>,
     /// Length of the window of extra rows after every event, s.
     pub event_window_s: f64,
+    /// Model U: a hinge locks when its angle first reaches 0 (the deployed pose), an
+    /// instantaneous inelastic lock whose impulse reaches the satellite.
+    pub latch: bool,
+    /// What is different for each IPS in this case (one entry per IPS, in order; the
+    /// fixture's values where the case says nothing).
+    pub ips: Vec<IpsCase>,
+}
+
+/// One IPS in one case: the case's `[[case.ips]]` entry, or the fixture's values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IpsCase {
+    /// Never released (a stuck IPS stays in its stowed pose for the whole run).
+    pub stuck: bool,
+    /// Released this much after k·te, s.
+    pub release_delay_s: f64,
+    /// Factor on the IPS's spring: model U the hinge stiffness K, model E the 6-DOF
+    /// stiffness K (not the stop).
+    pub stiffness_scale: f64,
+    /// Factor on its damper: model U the hinge damping Ξ, model E the 6-DOF damping Ξ (not
+    /// the stop).
+    pub damping_scale: f64,
+    /// Its mass, kg (its inertia scales with it: the shape is the fixture's).
+    pub mass_kg: f64,
+}
+
+impl IpsCase {
+    /// The fixture's IPS: released on time, nominal spring, damper and mass.
+    pub fn nominal(mass_kg: f64) -> IpsCase {
+        IpsCase {
+            stuck: false,
+            release_delay_s: 0.0,
+            stiffness_scale: 1.0,
+            damping_scale: 1.0,
+            mass_kg,
+        }
+    }
+
+    /// Whether it differs from the nominal IPS of mass `mass_kg`.
+    pub fn is_nominal(&self, mass_kg: f64) -> bool {
+        *self == IpsCase::nominal(mass_kg)
+    }
+}
+
+/// How a dispersed field is drawn in a Monte Carlo study.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// The nominal value plus σ·z, z standard normal, |z| ≤ `clip_sigma` when given (the
+    /// draw is redrawn beyond it); with `relative`, σ is a fraction of the nominal.
+    Normal {
+        /// Standard deviation (absolute, or relative to the nominal).
+        sigma: f64,
+        /// σ is relative to the nominal value.
+        relative: bool,
+        /// Largest |z| kept, if any.
+        clip_sigma: Option<f64>,
+    },
+    /// A value uniform in [low, high] (absolute).
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+}
+
+/// A `[[dispersion]]` of the fixture: which field a Monte Carlo study draws, and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dispersion {
+    /// The field path, as validation messages name it (`ips.mass_kg`,
+    /// `unfold.stiffness_per_s2`, `satellite.omega0_rad_s[1]`); `ips[*].<field>` is drawn
+    /// once per IPS, for the fields a case may set per IPS (`release_delay_s`,
+    /// `stiffness_scale`, `damping_scale`, `mass_kg`).
+    pub path: String,
+    /// How it is drawn.
+    pub law: Law,
+}
+
+impl Dispersion {
+    /// Whether the field is drawn once per IPS (`ips[*].…`).
+    pub fn per_ips(&self) -> bool {
+        self.path.starts_with("ips[*].")
+    }
 }
 
 impl Case {
-    /// Release time t_k = k·te of IPS `k` (0-based), s.
+    /// Release time of IPS `k` (0-based): k·te plus its delay, s; +∞ for a stuck IPS.
     pub fn release_time_s(&self, k: usize) -> f64 {
-        k as f64 * self.interval_s
+        match self.ips.get(k) {
+            Some(i) if i.stuck => f64::INFINITY,
+            Some(i) => k as f64 * self.interval_s + i.release_delay_s,
+            None => k as f64 * self.interval_s,
+        }
+    }
+
+    /// Whether any IPS differs from the fixture's in this case (stuck, late, another
+    /// spring, damper or mass).
+    pub fn is_off_nominal(&self, nominal_mass_kg: f64) -> bool {
+        self.ips.iter().any(|i| !i.is_nominal(nominal_mass_kg))
     }
 
     /// Release times of all `n` IPS, s.

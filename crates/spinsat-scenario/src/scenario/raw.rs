@@ -13,6 +13,8 @@ pub(super) struct RawScenario {
     pub(super) unfold: RawUnfold,
     pub(super) expand: RawExpand,
     pub(super) case: Vec<RawCase>,
+    #[serde(default)]
+    pub(super) dispersion: Vec<RawDispersion>,
 }
 
 #[derive(Deserialize)]
@@ -107,4 +109,39 @@ pub(super) struct RawCase {
     pub(super) output_step_s: f64,
     pub(super) event_step_s: Option<f64>,
     pub(super) event_window_s: Option<f64>,
+    #[serde(default)]
+    pub(super) latch: bool,
+    #[serde(default)]
+    pub(super) ips: Vec<RawIpsCase>,
+}
+
+/// A `[[case.ips]]` entry: what is different for one IPS in this case.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawIpsCase {
+    pub(super) index: i64,
+    #[serde(default)]
+    pub(super) stuck: bool,
+    pub(super) release_delay_s: Option<f64>,
+    pub(super) stiffness_scale: Option<f64>,
+    pub(super) damping_scale: Option<f64>,
+    pub(super) mass_kg: Option<f64>,
+}
+
+/// A `[[dispersion]]` entry of a Monte Carlo study.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawDispersion {
+    pub(super) path: String,
+    pub(super) normal: Option<RawNormal>,
+    pub(super) uniform: Option<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawNormal {
+    pub(super) sigma: f64,
+    #[serde(default)]
+    pub(super) relative: bool,
+    pub(super) clip_sigma: Option<f64>,
 }

@@ -2,8 +2,11 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use super::raw::{RawBlock, RawScenario};
-use super::{Case, ExpandParams, IpsSet, Satellite, Scenario, UnfoldParams};
+use super::raw::{RawBlock, RawDispersion, RawIpsCase, RawScenario};
+use super::{
+    Case, Dispersion, ExpandParams, IpsCase, IpsSet, Law, ModelKind, Satellite, Scenario,
+    UnfoldParams,
+};
 use crate::error::ScenarioError;
 use crate::mass;
 
@@ -416,7 +419,11 @@ impl Validator<'_> {
             }
             let interval_s = self.non_negative(&p("interval_s"), rc.interval_s);
             let end_s = self.positive(&p("end_s"), rc.end_s);
-            let last_release = (ips.count - 1) as f64 * interval_s;
+            let per_ips = self.ips_case(&rc.ips, &ips, i);
+            let last_release = (0..ips.count)
+                .filter(|&k| !per_ips[k].stuck)
+                .map(|k| k as f64 * interval_s + per_ips[k].release_delay_s)
+                .fold(0.0, f64::max);
             if end_s.is_finite() && interval_s.is_finite() && end_s <= last_release {
                 self.fail(
                     p("end_s"),
@@ -424,6 +431,12 @@ impl Validator<'_> {
                         "{end_s} s ends before the last release at {last_release} s ({} IPS every {interval_s} s)",
                         ips.count
                     ),
+                );
+            }
+            if rc.latch && rc.model != ModelKind::Unfold {
+                self.fail(
+                    p("latch"),
+                    "a hinge latch is a model-U feature; this case runs model E".into(),
                 );
             }
             self.at_most(
@@ -528,10 +541,19 @@ impl Validator<'_> {
                 output_step_s,
                 event_step_s,
                 event_window_s,
+                latch: rc.latch,
+                ips: per_ips,
             });
         }
+        let dispersions = raw
+            .dispersion
+            .iter()
+            .enumerate()
+            .map(|(i, d)| self.dispersion(i, d))
+            .collect();
 
         Scenario {
+            dispersions,
             warnings: std::mem::take(&mut self.warnings),
             source: file.into(),
             satellite,
@@ -539,6 +561,131 @@ impl Validator<'_> {
             unfold,
             expand,
             cases,
+        }
+    }
+
+    /// The `[[case.ips]]` entries of case `i`, one per IPS with the fixture's values where
+    /// the case says nothing.
+    fn ips_case(&mut self, raw: &[RawIpsCase], ips: &IpsSet, i: usize) -> Vec<IpsCase> {
+        let mut out = vec![IpsCase::nominal(ips.mass_kg); ips.count];
+        let mut seen = vec![false; ips.count];
+        for (j, r) in raw.iter().enumerate() {
+            let p = |f: &str| format!("case[{i}].ips[{j}].{f}");
+            if r.index < 1 || r.index > ips.count as i64 {
+                self.fail(
+                    p("index"),
+                    format!(
+                        "{} is not an IPS of this scenario (1 to {})",
+                        r.index, ips.count
+                    ),
+                );
+                continue;
+            }
+            let k = (r.index - 1) as usize;
+            if seen[k] {
+                self.fail(
+                    p("index"),
+                    format!("IPS {} has two entries in this case", r.index),
+                );
+            }
+            seen[k] = true;
+            let o = &mut out[k];
+            o.stuck = r.stuck;
+            if let Some(d) = r.release_delay_s {
+                o.release_delay_s = self.non_negative(&p("release_delay_s"), d);
+                if r.stuck {
+                    self.fail(
+                        p("release_delay_s"),
+                        "a stuck IPS is never released: a delay means nothing".into(),
+                    );
+                }
+            }
+            if let Some(x) = r.stiffness_scale {
+                o.stiffness_scale = self.non_negative(&p("stiffness_scale"), x);
+            }
+            if let Some(x) = r.damping_scale {
+                o.damping_scale = self.non_negative(&p("damping_scale"), x);
+            }
+            if let Some(m) = r.mass_kg {
+                o.mass_kg = self.positive(&p("mass_kg"), m);
+            }
+        }
+        out
+    }
+
+    /// A `[[dispersion]]` entry: a field path (or a per-IPS field), one law, with its
+    /// parameters in range. (That the path names a numeric field of the fixture is checked
+    /// where the study applies it, by the same validation as a file.)
+    fn dispersion(&mut self, i: usize, d: &RawDispersion) -> Dispersion {
+        let p = |f: &str| format!("dispersion[{i}].{f}");
+        const PER_IPS: [&str; 4] = [
+            "release_delay_s",
+            "stiffness_scale",
+            "damping_scale",
+            "mass_kg",
+        ];
+        if let Some(field) = d.path.strip_prefix("ips[*].") {
+            if !PER_IPS.contains(&field) {
+                self.fail(
+                    p("path"),
+                    format!(
+                        "`{field}` is not a per-IPS field (those are {})",
+                        PER_IPS.join(", ")
+                    ),
+                );
+            }
+        } else if d.path.trim().is_empty() {
+            self.fail(p("path"), "must name a fixture field".into());
+        }
+        let law = match (d.normal.as_ref(), d.uniform) {
+            (Some(n), None) => {
+                let sigma = self.positive(&p("normal.sigma"), n.sigma);
+                let clip_sigma = n
+                    .clip_sigma
+                    .map(|c| self.positive(&p("normal.clip_sigma"), c));
+                Law::Normal {
+                    sigma,
+                    relative: n.relative,
+                    clip_sigma,
+                }
+            }
+            (None, Some([low, high])) => {
+                self.finite(&p("uniform[0]"), low);
+                self.finite(&p("uniform[1]"), high);
+                if low.is_finite() && high.is_finite() && low >= high {
+                    self.fail(
+                        p("uniform"),
+                        format!(
+                            "[{low}, {high}] is empty: the lower bound must be below the upper"
+                        ),
+                    );
+                }
+                Law::Uniform { low, high }
+            }
+            (Some(_), Some(_)) => {
+                self.fail(
+                    p("uniform"),
+                    "give either normal or uniform, not both".into(),
+                );
+                Law::Uniform {
+                    low: 0.0,
+                    high: 1.0,
+                }
+            }
+            (None, None) => {
+                self.fail(
+                    p("normal"),
+                    "missing: give normal = { sigma = … } or uniform = [a, b]".into(),
+                );
+                Law::Uniform {
+                    low: 0.0,
+                    high: 1.0,
+                }
+            }
+        };
+        Dispersion {
+            path: d.path.clone(),
+            law,
         }
     }
 
