@@ -135,16 +135,54 @@ pub fn render(s: &Scenario) -> String {
     }
     let _ = writeln!(o, "\ncases");
     for c in &s.cases {
+        let releases: Vec<String> = c
+            .release_times_s(s.ips.count)
+            .iter()
+            .map(|t| {
+                if t.is_finite() {
+                    format!("{t}")
+                } else {
+                    "never".into()
+                }
+            })
+            .collect();
         let _ = writeln!(
             o,
-            "  {:<15} model {:<6} te = {} s, end {} s, output step {} s, releases at {:?} s",
+            "  {:<15} model {:<6} te = {} s, end {} s, output step {} s, releases at [{}] s{}",
             c.name,
             c.model.as_str(),
             c.interval_s,
             c.end_s,
             c.output_step_s,
-            c.release_times_s(s.ips.count)
+            releases.join(", "),
+            if c.latch {
+                ", hinges latch at α = 0"
+            } else {
+                ""
+            }
         );
+        for (k, i) in c.ips.iter().enumerate() {
+            if i.is_nominal(s.ips.mass_kg) {
+                continue;
+            }
+            let mut what = Vec::new();
+            if i.stuck {
+                what.push("stuck (never released)".to_string());
+            }
+            if i.release_delay_s != 0.0 {
+                what.push(format!("released {} s late", i.release_delay_s));
+            }
+            if i.stiffness_scale != 1.0 {
+                what.push(format!("spring × {}", i.stiffness_scale));
+            }
+            if i.damping_scale != 1.0 {
+                what.push(format!("damper × {}", i.damping_scale));
+            }
+            if i.mass_kg != s.ips.mass_kg {
+                what.push(format!("mass {} kg", i.mass_kg));
+            }
+            let _ = writeln!(o, "    ips{}: {}", k + 1, what.join(", "));
+        }
     }
     o
 }

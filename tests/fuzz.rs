@@ -8,10 +8,13 @@ use spinsat::fuzz::{Plan, Tally, fuzz_csvs, fuzz_fixtures};
 
 #[test]
 fn fuzz_every_input_ends_in_a_result_or_a_clear_error() {
+    // The step budget bounds every run deterministically; the wall-clock limit only guards
+    // against a hang (it must not decide outcomes on a loaded machine).
     let plan = Plan {
         analytic_runs: 40,
         reference_runs: 4,
         csv_judged: 40,
+        timeout: std::time::Duration::from_secs(60),
         ..Plan::new(7, 3000)
     };
     let mut tally = Tally::default();

@@ -209,3 +209,73 @@ fn walk(dir: &Path) -> Vec<String> {
     }
     out
 }
+
+/// Off-nominal IPS (`[[case.ips]]`): a stuck one, a late one, another mass, spring and
+/// damper — the same physics on both sides. The coupled model and the reference agree by
+/// the default verdict, the coupled model conserves P and H, and the stuck IPS stays in its
+/// stowed pose in both (the identity check of its release instants).
+#[test]
+fn reference_off_nominal_ips_agree_and_conserve() {
+    let short = spinsat_scenario::PAPER_FIXTURE_TOML
+        .replacen(
+            "name = \"unfold-te0.01\"\nmodel = \"unfold\"\ninterval_s = 0.01\nend_s = 2.0",
+            "name = \"unfold-te0.01\"\nmodel = \"unfold\"\ninterval_s = 0.01\nend_s = 0.6",
+            1,
+        )
+        .replacen(
+            "name = \"expand-te0.01\"\nmodel = \"expand\"\ninterval_s = 0.01\nend_s = 0.5",
+            "name = \"expand-te0.01\"\nmodel = \"expand\"\ninterval_s = 0.01\nend_s = 0.25",
+            1,
+        );
+    let nominal = Scenario::from_toml_str(&short, "short.toml").unwrap();
+    let text = short
+        .replacen(
+            "[[case]]\nname = \"unfold-te0.4\"",
+            "[[case.ips]]\nindex = 3\nstuck = true\n[[case.ips]]\nindex = 2\nmass_kg = 2.5\nstiffness_scale = 0.8\n\n[[case]]\nname = \"unfold-te0.4\"",
+            1,
+        )
+        .replacen(
+            "[[case]]\nname = \"expand-te0.08\"",
+            "[[case.ips]]\nindex = 2\nrelease_delay_s = 0.03\nmass_kg = 2.4\ndamping_scale = 0.5\n\n[[case]]\nname = \"expand-te0.08\"",
+            1,
+        );
+    let s = Scenario::from_toml_str(&text, "off-nominal.toml").unwrap();
+    for name in ["unfold-te0.01", "expand-te0.01"] {
+        let case = s.case(name).unwrap();
+        assert!(case.is_off_nominal(s.ips.mass_kg), "{name}");
+        let run = |m| spinsat_newton_euler::simulate(&s, case, m, &Default::default()).unwrap();
+        let (coupled, ff) = (
+            run(spinsat_newton_euler::Model::Coupled),
+            run(spinsat_newton_euler::Model::FreeFlight),
+        );
+        let reference = spinsat_rapier::simulate(&s, case, &Default::default()).unwrap();
+        let v = judge(
+            &s,
+            case,
+            &Subject::new("coupled", &coupled),
+            &Subject::new("reference", &reference),
+            &ff,
+            &Bars::default_for(case.model),
+        )
+        .unwrap();
+        println!("{}", v.render_markdown());
+        assert!(v.passed(), "{}", v.render_markdown());
+        let a = spinsat_compare::audit(&s, case, &coupled).unwrap();
+        for t in spinsat_compare::analytic_tolerances() {
+            let c = t.check(&a);
+            assert!(c.pass, "{name}: {c}");
+        }
+        // Judged as the nominal case, the off-nominal file is refused: a stuck or late IPS
+        // is not of that case.
+        let err = judge(
+            &nominal,
+            nominal.case(name).unwrap(),
+            &Subject::new("coupled", &coupled),
+            &Subject::new("reference", &reference),
+            &ff,
+            &Bars::default_for(case.model),
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("ips"), "{err}");
+    }
+}

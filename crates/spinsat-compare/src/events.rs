@@ -244,7 +244,7 @@ pub fn tie_histories(
         }
         let tension = Series::with_jumps(tt, vv, jj)?;
         let t_last = t[n - 1];
-        let decay_s = PULSE_DECAY_TIMES * (scenario.ips.mass_kg / ks).sqrt();
+        let decay_s = PULSE_DECAY_TIMES * (scenario.for_case(case).ips.mass_of(k) / ks).sqrt();
         let mut pulses = Vec::with_capacity(runs.len());
         for (index, run) in runs.iter().enumerate() {
             let t_stop = run.t_off.unwrap_or((run.t_on + decay_s).min(t_last));
@@ -485,7 +485,12 @@ pub fn load_breaks_s(
     traj: &Trajectory,
 ) -> Result<Vec<f64>, CompareError> {
     check_bodies(scenario, traj, "trajectory")?;
-    let mut breaks = case.release_times_s(scenario.ips.count);
+    // A stuck IPS (never released) has no break.
+    let mut breaks: Vec<f64> = case
+        .release_times_s(scenario.ips.count)
+        .into_iter()
+        .filter(|t| t.is_finite())
+        .collect();
     if case.model == ModelKind::Expand {
         breaks.extend(
             stop_pulses(scenario, case, traj)?

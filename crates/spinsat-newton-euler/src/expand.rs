@@ -37,9 +37,10 @@ pub(crate) struct Expand {
     n: usize,
     m0: f64,
     j0: Matrix3<f64>,
-    mk: f64,
-    jk: Matrix3<f64>,
-    jk_inv: Matrix3<f64>,
+    /// Per IPS: mass, central inertia (Bk) and its inverse.
+    mk: Vec<f64>,
+    jk: Vec<Matrix3<f64>>,
+    jk_inv: Vec<Matrix3<f64>>,
     /// Stowed CoM ρ_k in B0 (attitude B0).
     stowed: Vec<Vector3<f64>>,
     /// Spring anchors ξ_k in B0.
@@ -47,8 +48,9 @@ pub(crate) struct Expand {
     /// Stop tie points a_k in B0.
     tie: Vec<Vector3<f64>>,
     tie_len: f64,
-    stiff: Matrix6<f64>,
-    damp: Matrix6<f64>,
+    /// Per IPS: the 6-DOF stiffness and damping (the fixture's times the case's factors).
+    stiff: Vec<Matrix6<f64>>,
+    damp: Vec<Matrix6<f64>>,
     k_stop: f64,
     c_stop: f64,
     released: Vec<bool>,
@@ -122,24 +124,28 @@ struct Tie {
 impl Expand {
     pub(crate) fn new(s: &Scenario, paper: bool) -> Expand {
         let n = s.ips.count;
-        let ips = s.expand_ips_mass_properties();
+        let ips: Vec<_> = (0..n).map(|k| s.expand_ips_mass_properties_of(k)).collect();
         let mut e = Expand {
             paper,
             n,
             m0: s.satellite.mass_kg,
             j0: s.satellite.inertia_kg_m2,
-            mk: ips.mass_kg,
-            jk: ips.inertia_kg_m2,
+            mk: ips.iter().map(|p| p.mass_kg).collect(),
+            jk: ips.iter().map(|p| p.inertia_kg_m2).collect(),
             jk_inv: ips
-                .inertia_kg_m2
-                .try_inverse()
-                .unwrap_or_else(Matrix3::zeros),
+                .iter()
+                .map(|p| p.inertia_kg_m2.try_inverse().unwrap_or_else(Matrix3::zeros))
+                .collect(),
             stowed: (0..n).map(|k| s.expand_stowed_com_m(k)).collect(),
             anchor: (0..n).map(|k| s.expand_anchor_m(k)).collect(),
             tie: (0..n).map(|k| s.expand_tie_point_m(k)).collect(),
             tie_len: s.expand.tie_length_m,
-            stiff: s.expand.stiffness,
-            damp: s.expand.damping,
+            stiff: (0..n)
+                .map(|k| s.expand.stiffness * s.ips.spring_scale_of(k))
+                .collect(),
+            damp: (0..n)
+                .map(|k| s.expand.damping * s.ips.damper_scale_of(k))
+                .collect(),
             k_stop: s.expand.stop_stiffness_n_per_m,
             c_stop: s.expand.stop_damping_n_s_per_m,
             released: vec![false; n],
@@ -217,7 +223,8 @@ impl Expand {
     }
 
     /// Spring–damper wrench on IPS k at its CoM in Bk, and the spring potential.
-    fn spring(&self, rel: &Rel) -> (Vector3<f64>, Vector3<f64>, f64) {
+    fn spring(&self, rel: &Rel, k: usize) -> (Vector3<f64>, Vector3<f64>, f64) {
+        let (stiff, damp) = (&self.stiff[k], &self.damp[k]);
         if self.paper {
             // Paper eq. 11 literally: stiffness on [Δ; vec δq], damping on their time
             // derivatives (dΔ/dt = Δ̇ − ω_rel × Δ, d vec δq/dt = ½(w ω_rel + vec × ω_rel)).
@@ -225,16 +232,16 @@ impl Expand {
             let ddelta = rel.delta_dot - rel.w_rel.cross(&rel.delta);
             let dvec = (rel.w_rel * rel.dq_w + rel.dq_vec.cross(&rel.w_rel)) * 0.5;
             let xd = stack(&ddelta, &dvec);
-            let f = -(self.stiff * x + self.damp * xd);
-            let v = 0.5 * x.dot(&(self.stiff * x));
+            let f = -(stiff * x + damp * xd);
+            let v = 0.5 * x.dot(&(stiff * x));
             (f.fixed_rows::<3>(0).into(), f.fixed_rows::<3>(3).into(), v)
         } else {
             // Conservative wrench from V = ½[Δ;θ]ᵀK[Δ;θ] (docs/physics.md §4).
             let x = stack(&rel.delta, &rel.theta);
-            let g = self.stiff * x;
+            let g = stiff * x;
             let g_d: Vector3<f64> = g.fixed_rows::<3>(0).into();
             let g_t: Vector3<f64> = g.fixed_rows::<3>(3).into();
-            let d = self.damp * stack(&rel.delta_dot, &rel.w_rel);
+            let d = damp * stack(&rel.delta_dot, &rel.w_rel);
             let force = -g_d - d.fixed_rows::<3>(0);
             let torque = rel.delta.cross(&g_d)
                 - kin::jr_inv_t_mul(&rel.dq, &rel.theta, &g_t)
@@ -249,7 +256,7 @@ impl Expand {
 
     fn link(&self, sat: &Sat, y: &[f64], k: usize) -> Link {
         let rel = self.relative(sat, y, k);
-        let (f_bk, m_bk, _) = self.spring(&rel);
+        let (f_bk, m_bk, _) = self.spring(&rel, k);
         let mut force_n = rel.rkm * f_bk;
         let f_b0 = rel.drot * f_bk;
         let mut sat_force_b0 = -f_b0;
@@ -298,8 +305,8 @@ impl Expand {
         for k in (0..self.n).filter(|&k| !self.released[k]) {
             let rho = self.stowed[k];
             let b = w0.cross(&w0.cross(&rho));
-            rhs_v -= b * self.mk;
-            rhs_w -= rho.cross(&b) * self.mk + w0.cross(&(self.jk * w0));
+            rhs_v -= b * self.mk[k];
+            rhs_w -= rho.cross(&b) * self.mk[k] + w0.cross(&(self.jk[k] * w0));
         }
         let sol = self
             .locked_factor
@@ -314,9 +321,9 @@ impl Expand {
         for k in (0..self.n).filter(|&k| !self.released[k]) {
             let rho = self.stowed[k];
             let a_k = self.a0 + self.w0_dot.cross(&rho) + w0.cross(&w0.cross(&rho));
-            let f_k = a_k * self.mk;
+            let f_k = a_k * self.mk[k];
             fd -= f_k;
-            md -= self.jk * self.w0_dot + w0.cross(&(self.jk * w0)) + rho.cross(&f_k);
+            md -= self.jk[k] * self.w0_dot + w0.cross(&(self.jk[k] * w0)) + rho.cross(&f_k);
         }
         self.fd = fd;
         self.md = md;
@@ -339,9 +346,9 @@ impl Expand {
         let mut j_c = self.j0;
         for k in (0..self.n).filter(|&k| !self.released[k]) {
             let rx = kin::skew(&self.stowed[k]);
-            m_lin += self.mk;
-            coupling += rx * self.mk;
-            j_c += self.jk + rx.transpose() * rx * self.mk;
+            m_lin += self.mk[k];
+            coupling += rx * self.mk[k];
+            j_c += self.jk[k] + rx.transpose() * rx * self.mk[k];
         }
         let mut m = Matrix6::zeros();
         m.fixed_view_mut::<3, 3>(0, 0)
@@ -376,8 +383,8 @@ impl HybridSystem for Expand {
                     let wk = v3(y, b + W);
                     set_v3(dy, b + R, &v3(y, b + V));
                     set_quat(dy, b + Q, &quat_rate(&kin::quat(y, b + Q), &wk));
-                    set_v3(dy, b + V, &(l.force_n / self.mk));
-                    let wdot = self.jk_inv * (l.torque_bk - wk.cross(&(self.jk * wk)));
+                    set_v3(dy, b + V, &(l.force_n / self.mk[k]));
+                    let wdot = self.jk_inv[k] * (l.torque_bk - wk.cross(&(self.jk[k] * wk)));
                     set_v3(dy, b + W, &wdot);
                 }
             }
@@ -458,7 +465,7 @@ impl Sampler for Expand {
         let mut energy = 0.0;
         for k in 0..self.n {
             let sat = Sat::new(&y);
-            let (_, _, v) = self.spring(&self.relative(&sat, &y, k));
+            let (_, _, v) = self.spring(&self.relative(&sat, &y, k), k);
             energy += v;
             let tie = self.tie_state(&sat, &y, k);
             if tie.stretch_m > 0.0 {

@@ -267,6 +267,8 @@ fn run(
     sink: &mut dyn FnMut(&[Sample]),
 ) -> Result<(Trajectory, usize, Stats), SimError> {
     check_settings(settings)?;
+    // The case's IPS: its `[[case.ips]]` entries (masses, spring and damper factors).
+    let scenario = &scenario.for_case(case);
     let releases: Vec<f64> = match model {
         Model::FreeFlight => Vec::new(),
         _ => case.release_times_s(scenario.ips.count),

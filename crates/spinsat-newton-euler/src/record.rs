@@ -204,11 +204,16 @@ pub fn run_case<S: Deploy>(
             }
         }
     };
+    // The integrator stops at each release instant once, in time order (a delayed IPS may
+    // be released after a later one; a stuck one never is).
+    let mut stops: Vec<f64> = releases.iter().copied().filter(|t| t.is_finite()).collect();
+    stops.sort_by(f64::total_cmp);
+    stops.dedup();
     let span = ode::Integration {
         method: settings.method,
         t0_s: 0.0,
         t_end_s: case.end_s,
-        stops_s: releases,
+        stops_s: &stops,
         budget: settings.budget,
     };
     let stats = span.run(&mut sys, &mut y, &mut release_at, &mut rec)?;

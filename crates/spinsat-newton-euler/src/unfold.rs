@@ -55,16 +55,23 @@ pub(crate) struct Unfold {
     n: usize,
     m0: f64,
     j0: Matrix3<f64>,
-    mk: f64,
+    /// Pack masses, kg.
+    mk: Vec<f64>,
     /// Pack central inertia in Bk.
     jk: Vec<Matrix3<f64>>,
     /// Hinge points P_k in B0.
     p: Vec<Vector3<f64>>,
     /// Levers c_k in Bk.
     c: Vec<Vector3<f64>>,
+    /// The fixture's pack inertia about the hinge line, the inertia the hinge law is per
+    /// unit of.
     ih: f64,
-    k_spring: f64,
-    xi_damp: f64,
+    /// Each pack's own inertia about its hinge line (the paper form's acceleration form).
+    ih_k: Vec<f64>,
+    /// Per hinge: K and Ξ of paper eq. 8 times the case's factors (the hinge torque is
+    /// −I_h (K α + Ξ α̇) with the fixture's I_h: a spring of its own).
+    k_spring: Vec<f64>,
+    xi_damp: Vec<f64>,
     alpha0: f64,
     released: Vec<bool>,
     /// Index of each released hinge among the α̈ unknowns.
@@ -85,15 +92,20 @@ impl Unfold {
             n,
             m0: s.satellite.mass_kg,
             j0: s.satellite.inertia_kg_m2,
-            mk: s.ips.mass_kg,
+            mk: (0..n).map(|k| s.ips.mass_of(k)).collect(),
             jk: (0..n)
                 .map(|k| s.unfold_pack_mass_properties(k).inertia_kg_m2)
                 .collect(),
             p: (0..n).map(|k| s.unfold_hinge_point_m(k)).collect(),
             c: (0..n).map(|k| s.unfold_lever_m(k)).collect(),
             ih: s.unfold_hinge_inertia_kg_m2(),
-            k_spring: s.unfold.stiffness_per_s2,
-            xi_damp: s.unfold.damping_per_s,
+            ih_k: (0..n).map(|k| s.unfold_hinge_inertia_of(k)).collect(),
+            k_spring: (0..n)
+                .map(|k| s.unfold.stiffness_per_s2 * s.ips.spring_scale_of(k))
+                .collect(),
+            xi_damp: (0..n)
+                .map(|k| s.unfold.damping_per_s * s.ips.damper_scale_of(k))
+                .collect(),
             alpha0: s.unfold.stowed_angle_rad,
             released: vec![false; n],
             dof: vec![None; n],
@@ -167,7 +179,7 @@ impl Unfold {
             rb.fixed_rows_mut::<3>(3)
                 .copy_from(&(-w0.cross(&(self.j0 * w0))));
             for (k, g) in self.geom.iter().enumerate() {
-                let m = self.mk;
+                let m = self.mk[k];
                 let rx = kin::skew(&g.rho);
                 // Linear partials: v: I, ω: −[ρ]×, α̇: x̂×s. Angular: ω: I, α̇: x̂ (in B0).
                 let mvw = -rx * m; // coefficient of ω̇0 in m a_k
@@ -192,7 +204,8 @@ impl Unfold {
                     let d = m * g.xs.norm_squared() + g.j[(0, 0)];
                     let r = g.xs.dot(&f_lin) + Vector3::x().dot(&tau_bias)
                         - self.ih
-                            * (self.k_spring * y[HINGES + k] + self.xi_damp * y[HINGES + n + k]);
+                            * (self.k_spring[k] * y[HINGES + k]
+                                + self.xi_damp[k] * y[HINGES + n + k]);
                     let b = stack(&lin, &ang);
                     mbb -= b * b.transpose() / d;
                     rb -= b * (r / d);
@@ -219,7 +232,7 @@ impl Unfold {
         for (k, g) in self.geom.iter().enumerate() {
             let ad2 = self.acc.alpha_ddot[k];
             let a_k = self.acc.a0 + self.acc.w0_dot.cross(&g.rho) + g.xs * ad2 + g.bias_lin;
-            let f_k = a_k * self.mk;
+            let f_k = a_k * self.mk[k];
             let wdot_k = self.acc.w0_dot + Vector3::x() * ad2 + g.bias_ang;
             let tau_cm = g.j * wdot_k + g.omega.cross(&(g.j * g.omega));
             fd -= f_k;
@@ -240,7 +253,9 @@ impl Unfold {
         let n = self.n;
         for k in 0..n {
             self.acc.alpha_ddot[k] = if self.released[k] {
-                -self.k_spring * y[HINGES + k] - self.xi_damp * y[HINGES + n + k]
+                // The hinge torque over this pack's own hinge inertia (1 for the fixture's).
+                let ratio = self.ih / self.ih_k[k];
+                (-self.k_spring[k] * y[HINGES + k] - self.xi_damp[k] * y[HINGES + n + k]) * ratio
             } else {
                 0.0
             };
@@ -254,10 +269,10 @@ impl Unfold {
         }
         let w0_dot = jua.try_inverse().unwrap_or_else(Matrix3::zeros) * rhs;
         // m_ua A0 = −Σ m_k (ω̇0 × ρ_k + α̈ x̂ × s_k + bias): linear momentum conserved.
-        let mua = self.m0 + self.mk * n as f64;
+        let mua = self.m0 + self.mk.iter().sum::<f64>();
         let mut sum = Vector3::zeros();
         for (k, g) in self.geom.iter().enumerate() {
-            sum += (w0_dot.cross(&g.rho) + g.xs * self.acc.alpha_ddot[k] + g.bias_lin) * self.mk;
+            sum += (w0_dot.cross(&g.rho) + g.xs * self.acc.alpha_ddot[k] + g.bias_lin) * self.mk[k];
         }
         self.acc.a0 = -sum / mua;
         self.acc.w0_dot = w0_dot;
@@ -382,7 +397,7 @@ impl Sampler for Unfold {
                 alpha_rad: alpha,
                 alpha_dot_rad_s: ad,
             });
-            energy += 0.5 * self.ih * self.k_spring * alpha * alpha;
+            energy += 0.5 * self.ih * self.k_spring[k] * alpha * alpha;
         }
         Ok(Sample {
             t_s: t,

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3};
 use parry3d_f64::mass_properties::MassProperties;
 use parry3d_f64::shape::{Ball, Cuboid, Cylinder, Shape};
 use rapier3d_f64::prelude::{Pose, Rotation};
-use spinsat_scenario::{Case, IpsShape, Scenario};
+use spinsat_scenario::{Case, IpsCase, IpsShape, Scenario};
 
 use crate::convert::{m_from, m_to, v_from, v_to};
 use crate::settings::Deadline;
@@ -114,12 +114,12 @@ fn satellite_cylinder(scenario: &Scenario) -> Inertial {
 
 /// Model U pack k: a parry `Cuboid` 0.8 (x) × 0.5 (lever) × 0.05 m whose local y, z are
 /// turned onto e_k, t_k (Bk at α = 0).
-fn pack_inertial(scenario: &Scenario, k: usize) -> Inertial {
+fn pack_inertial(scenario: &Scenario, k: usize, mass_kg: f64) -> Inertial {
     let u = &scenario.unfold;
     let half = Vector3::new(u.pack_length_m, u.pack_width_m, u.pack_thickness_m) * 0.5;
     let volume_m3 = u.pack_length_m * u.pack_width_m * u.pack_thickness_m;
     let mp = Cuboid::new(v_to(&half)).mass_properties(1.0 / volume_m3);
-    let mut body = Inertial::from_parry(&mp, scenario.ips.mass_kg)
+    let mut body = Inertial::from_parry(&mp, mass_kg)
         .placed(&Vector3::zeros(), &scenario.ips.azimuth_rotation(k));
     body.com_m = Vector3::zeros();
     body
@@ -127,8 +127,8 @@ fn pack_inertial(scenario: &Scenario, k: usize) -> Inertial {
 
 /// Model E sphere: a thin shell as the difference of two parry `Ball`s whose radii straddle
 /// R_s (error (5/12)(t/R_s)²), or a solid `Ball`.
-fn sphere_inertial(scenario: &Scenario) -> Inertial {
-    let m = scenario.ips.mass_kg;
+fn sphere_inertial(scenario: &Scenario, mass_kg: f64) -> Inertial {
+    let m = mass_kg;
     let r = scenario.expand.sphere_radius_m;
     let ball_volume = |radius: f64| 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
     let mp = match scenario.expand.shape {
@@ -144,6 +144,19 @@ fn sphere_inertial(scenario: &Scenario) -> Inertial {
     let mut body = Inertial::from_parry(&mp, m);
     body.com_m = Vector3::zeros();
     body
+}
+
+/// Each IPS as `case` has it (its `[[case.ips]]` entry; the fixture's IPS otherwise): mass,
+/// spring and damper factors, and (through `Case::release_time_s`) its release.
+fn per_ips(scenario: &Scenario, case: &Case) -> Vec<IpsCase> {
+    (0..scenario.ips.count)
+        .map(|k| {
+            case.ips
+                .get(k)
+                .cloned()
+                .unwrap_or_else(|| IpsCase::nominal(scenario.ips.mass_kg))
+        })
+        .collect()
 }
 
 /// Everything model U needs, in SI units and B0 / Bk components.
@@ -186,17 +199,29 @@ impl UnfoldModel {
     pub fn new(scenario: &Scenario, case: &Case) -> UnfoldModel {
         let n = scenario.ips.count;
         let u = &scenario.unfold;
-        let packs: Vec<Inertial> = (0..n).map(|k| pack_inertial(scenario, k)).collect();
+        let per = per_ips(scenario, case);
+        let packs: Vec<Inertial> = (0..n)
+            .map(|k| pack_inertial(scenario, k, per[k].mass_kg))
+            .collect();
         let lever_m: Vec<Vector3<f64>> = (0..n)
             .map(|k| scenario.ips.radial(k) * u.com_lever_m)
             .collect();
+        let about_hinge = |p: &Inertial, c: &Vector3<f64>| {
+            let j = p.inertia_kg_m2
+                + p.mass_kg * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
+            j[(0, 0)]
+        };
         let hinge_inertia_kg_m2: Vec<f64> = (0..n)
+            .map(|k| about_hinge(&packs[k], &lever_m[k]))
+            .collect();
+        // The hinge law is per unit of the fixture's pack inertia (paper eq. 8): a hinge
+        // keeps its spring when a case gives its pack another mass (docs/physics.md §7).
+        let nominal_i_h: Vec<f64> = (0..n)
             .map(|k| {
-                let c = lever_m[k];
-                let about_hinge = packs[k].inertia_kg_m2
-                    + packs[k].mass_kg
-                        * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
-                about_hinge[(0, 0)]
+                about_hinge(
+                    &pack_inertial(scenario, k, scenario.ips.mass_kg),
+                    &lever_m[k],
+                )
             })
             .collect();
         UnfoldModel {
@@ -206,13 +231,11 @@ impl UnfoldModel {
             hinge_m: (0..n)
                 .map(|k| scenario.ips.radial(k) * u.hinge_radius_m)
                 .collect(),
-            spring_n_m_per_rad: hinge_inertia_kg_m2
-                .iter()
-                .map(|i| i * u.stiffness_per_s2)
+            spring_n_m_per_rad: (0..n)
+                .map(|k| nominal_i_h[k] * u.stiffness_per_s2 * per[k].stiffness_scale)
                 .collect(),
-            damper_n_m_s_per_rad: hinge_inertia_kg_m2
-                .iter()
-                .map(|i| i * u.damping_per_s)
+            damper_n_m_s_per_rad: (0..n)
+                .map(|k| nominal_i_h[k] * u.damping_per_s * per[k].damping_scale)
                 .collect(),
             hinge_inertia_kg_m2,
             packs,
@@ -270,7 +293,8 @@ impl InitialState {
 pub(crate) struct ExpandModel {
     pub n: usize,
     pub satellite: Inertial,
-    pub sphere: Inertial,
+    /// The inflated IPS, each with its case's mass.
+    pub spheres: Vec<Inertial>,
     /// Stowed CoM of IPS k in B0, m (attitude B0).
     pub stowed_m: Vec<Vector3<f64>>,
     /// Spring anchors ξ_k in B0, m.
@@ -279,10 +303,10 @@ pub(crate) struct ExpandModel {
     pub tie_m: Vec<Vector3<f64>>,
     /// Taut tie length L_max, m.
     pub tie_length_m: f64,
-    /// 6×6 stiffness on (Δ, θ).
-    pub stiffness: Matrix6<f64>,
-    /// 6×6 damping on (Δ̇, ω_rel).
-    pub damping: Matrix6<f64>,
+    /// Per IPS: 6×6 stiffness on (Δ, θ) (the fixture's times the case's factor).
+    pub stiffness: Vec<Matrix6<f64>>,
+    /// Per IPS: 6×6 damping on (Δ̇, ω_rel).
+    pub damping: Vec<Matrix6<f64>>,
     /// Stop stiffness, N/m.
     pub stop_k_n_per_m: f64,
     /// Stop damping, N·s/m.
@@ -298,11 +322,15 @@ impl ExpandModel {
     pub fn new(scenario: &Scenario, case: &Case) -> ExpandModel {
         let n = scenario.ips.count;
         let e = &scenario.expand;
+        let per = per_ips(scenario, case);
         ExpandModel {
             deadline: Deadline::default(),
             n,
             satellite: satellite_inertial(scenario),
-            sphere: sphere_inertial(scenario),
+            spheres: per
+                .iter()
+                .map(|p| sphere_inertial(scenario, p.mass_kg))
+                .collect(),
             stowed_m: (0..n)
                 .map(|k| scenario.ips.radial(k) * e.stowed_radius_m)
                 .collect(),
@@ -313,8 +341,11 @@ impl ExpandModel {
                 .map(|k| scenario.ips.radial(k) * e.tie_radius_m)
                 .collect(),
             tie_length_m: e.tie_length_m,
-            stiffness: e.stiffness,
-            damping: e.damping,
+            stiffness: per
+                .iter()
+                .map(|p| e.stiffness * p.stiffness_scale)
+                .collect(),
+            damping: per.iter().map(|p| e.damping * p.damping_scale).collect(),
             stop_k_n_per_m: e.stop_stiffness_n_per_m,
             stop_c_n_s_per_m: e.stop_damping_n_s_per_m,
             release_s: case.release_times_s(n),
@@ -326,10 +357,7 @@ impl ExpandModel {
     pub fn composite(&self, locked: &[bool]) -> Inertial {
         let mut parts = vec![self.satellite];
         for k in (0..self.n).filter(|&k| locked[k]) {
-            parts.push(
-                self.sphere
-                    .placed(&self.stowed_m[k], &UnitQuaternion::identity()),
-            );
+            parts.push(self.spheres[k].placed(&self.stowed_m[k], &UnitQuaternion::identity()));
         }
         Inertial::composite(&parts)
     }
@@ -356,9 +384,15 @@ impl ExpandModel {
         10.0 * tau
     }
 
-    /// Reduced mass of an IPS and the satellite, kg.
+    /// Reduced mass of the lightest IPS and the satellite, kg (its tie is the stiffest
+    /// oscillator).
     pub fn reduced_mass_kg(&self) -> f64 {
-        1.0 / (1.0 / self.sphere.mass_kg + 1.0 / self.satellite.mass_kg)
+        let m = self
+            .spheres
+            .iter()
+            .map(|s| s.mass_kg)
+            .fold(f64::INFINITY, f64::min);
+        1.0 / (1.0 / m + 1.0 / self.satellite.mass_kg)
     }
 
     /// Largest stable step of the explicit stop: the tie is a damped oscillator of the
@@ -469,11 +503,11 @@ mod tests {
         let case = s.case("expand-te0.01").unwrap();
         let m = ExpandModel::new(&s, case);
         let closed = s.expand_ips_mass_properties();
-        assert!((m.sphere.mass_kg - closed.mass_kg).abs() < 1e-10);
+        assert!((m.spheres[0].mass_kg - closed.mass_kg).abs() < 1e-10);
         assert!(
-            close(&m.sphere.inertia_kg_m2, &closed.inertia_kg_m2, 1e-9),
+            close(&m.spheres[0].inertia_kg_m2, &closed.inertia_kg_m2, 1e-9),
             "{}",
-            m.sphere.inertia_kg_m2
+            m.spheres[0].inertia_kg_m2
         );
         let (mass, com, j) = s.composite(ModelKind::Expand, Pose::Stowed);
         let ours = m.composite(&vec![true; m.n]);

@@ -74,7 +74,11 @@ pub(crate) fn case_figures(
     paper: Option<&PaperCase>,
 ) -> (Vec<FigureOut>, Vec<FigureOut>, Option<FigureOut>) {
     let case = d.case;
-    let releases = case.release_times_s(scenario.ips.count);
+    let releases: Vec<f64> = case
+        .release_times_s(scenario.ips.count)
+        .into_iter()
+        .filter(|t| t.is_finite())
+        .collect();
     let figs = paper.map(|p| p.figures);
     let dev_fig = figs.map_or(String::new(), |f| format!(" (paper Fig. {})", f.0));
     let dist_fig = figs.map_or(String::new(), |f| format!(" (paper Fig. {})", f.1));

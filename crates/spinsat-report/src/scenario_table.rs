@@ -312,7 +312,13 @@ pub(crate) fn render(s: &Scenario, fixture_label: &str) -> String {
         let releases: Vec<String> = c
             .release_times_s(s.ips.count)
             .iter()
-            .map(|t| fmt_trim(*t, 6))
+            .map(|t| {
+                if t.is_finite() {
+                    fmt_trim(*t, 6)
+                } else {
+                    "never (stuck)".into()
+                }
+            })
             .collect();
         let extra = match c.event_step_s {
             Some(h) => format!(

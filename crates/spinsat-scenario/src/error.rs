@@ -8,7 +8,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{file}: cannot read the fixture: {source}")]
+    #[error("{file}: cannot read the fixture")]
     Io {
         /// The fixture's name.
         file: String,
@@ -61,7 +61,7 @@ pub enum ScenarioError {
 #[derive(Debug, thiserror::Error)]
 pub enum TrajectoryError {
     /// An I/O error reading or writing `path`.
-    #[error("{path}: {source}")]
+    #[error("{path}: cannot read or write the file")]
     Io {
         /// The file.
         path: PathBuf,
@@ -69,7 +69,7 @@ pub enum TrajectoryError {
         source: std::io::Error,
     },
     /// The CSV layer failed (malformed quoting, invalid UTF-8, …).
-    #[error("{path}: not a readable CSV file: {source}")]
+    #[error("{path}: not a readable CSV file")]
     Csv {
         /// The file.
         path: PathBuf,

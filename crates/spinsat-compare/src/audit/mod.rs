@@ -228,7 +228,7 @@ fn bodies(scenario: &Scenario, model: ModelKind) -> Vec<(f64, Matrix3<f64>)> {
     for k in 0..scenario.ips.count {
         let mp = match model {
             ModelKind::Unfold => scenario.unfold_pack_mass_properties(k),
-            ModelKind::Expand => scenario.expand_ips_mass_properties(),
+            ModelKind::Expand => scenario.expand_ips_mass_properties_of(k),
         };
         out.push((mp.mass_kg, mp.inertia_kg_m2));
     }
@@ -247,11 +247,13 @@ fn bodies(scenario: &Scenario, model: ModelKind) -> Vec<(f64, Matrix3<f64>)> {
 ///   δ_k the tie stretch.
 ///
 /// Mass properties: satellite `satellite.inertia_kg_m2`, U packs
-/// `unfold_pack_mass_properties(k)` in Bk, E spheres `expand_ips_mass_properties()`.
+/// `unfold_pack_mass_properties(k)` in Bk, E spheres `expand_ips_mass_properties_of(k)`,
+/// each IPS as the case has it (its `[[case.ips]]` mass, spring and damper factors).
 /// Rotation matrices use the normalized quaternions; ||q| − 1| is reported on the
 /// quaternions as written.
 pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audit, CompareError> {
     validate(traj, "trajectory")?;
+    let scenario = &scenario.for_case(case);
     let expected = scenario.ips.count + 1;
     let found = traj.samples[0].bodies.len();
     if found != expected {
@@ -278,9 +280,12 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
     };
     let mut vmax = vec![0.0_f64; expected];
     let (mut max_q, mut q_body, mut t_q) = (0.0_f64, 0usize, traj.samples[0].t_s);
-    let i_h = scenario.unfold_hinge_inertia_kg_m2();
-    let k_h = scenario.unfold.stiffness_per_s2;
-    let k6 = scenario.expand.stiffness;
+    let springs: Vec<f64> = (0..scenario.ips.count)
+        .map(|k| scenario.unfold_hinge_spring_of(k).0)
+        .collect();
+    let k6: Vec<_> = (0..scenario.ips.count)
+        .map(|k| scenario.expand.stiffness * scenario.ips.spring_scale_of(k))
+        .collect();
     let k_stop = scenario.expand.stop_stiffness_n_per_m;
     for s in &traj.samples {
         let mut rot = Vec::with_capacity(expected);
@@ -324,7 +329,7 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
             match case.model {
                 ModelKind::Unfold => {
                     let alpha = hinge_angle_rad(&dq);
-                    pe += 0.5 * i_h * k_h * alpha * alpha;
+                    pe += 0.5 * springs[k] * alpha * alpha;
                 }
                 ModelKind::Expand => {
                     let (sat, ips) = (&s.bodies[0], &s.bodies[k + 1]);
@@ -332,7 +337,7 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
                     let delta = rot[k + 1].inverse() * (ips.r_m - sat.r_m - rot[0] * xi);
                     let theta = rotation_vector(&dq);
                     let x = Vector6::new(delta.x, delta.y, delta.z, theta.x, theta.y, theta.z);
-                    pe += 0.5 * x.dot(&(k6 * x));
+                    pe += 0.5 * x.dot(&(k6[k] * x));
                     if let Some((d, _)) = tie_stretch(scenario, k, sat, ips)
                         && d > 0.0
                     {

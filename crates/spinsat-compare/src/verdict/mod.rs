@@ -249,7 +249,11 @@ impl<'a> Comparison<'a> {
             ModelKind::Unfold => None,
         };
         // Each file's loads jump at the releases and at its own tightenings.
-        let releases = case.release_times_s(scenario.ips.count);
+        let releases: Vec<f64> = case
+            .release_times_s(scenario.ips.count)
+            .into_iter()
+            .filter(|t| t.is_finite())
+            .collect();
         let breaks = |own: Option<&Vec<Pulse>>| -> Vec<f64> {
             let mut b = releases.clone();
             b.extend(
@@ -330,8 +334,12 @@ impl<'a> Comparison<'a> {
                 lines.push(hinge_line(subject, reference, &self.grid, bars)?);
             }
             ModelKind::Expand => {
-                let tau = (self.scenario.ips.mass_kg / self.scenario.expand.stop_stiffness_n_per_m)
-                    .sqrt();
+                // The longest stop time constant of the case's IPS (the heaviest one).
+                let s = self.scenario.for_case(self.case);
+                let m_max = (0..s.ips.count)
+                    .map(|k| s.ips.mass_of(k))
+                    .fold(0.0, f64::max);
+                let tau = (m_max / s.expand.stop_stiffness_n_per_m).sqrt();
                 let h_e = self.case.event_step_s.unwrap_or(self.case.output_step_s);
                 match &self.pulses {
                     Some(Ok((ps, pr))) => {

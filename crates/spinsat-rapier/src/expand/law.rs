@@ -75,8 +75,8 @@ pub(crate) fn connection(
         w_rel.y,
         w_rel.z,
     );
-    let g = model.stiffness * y;
-    let d = model.damping * y_dot;
+    let g = model.stiffness[k] * y;
+    let d = model.damping[k] * y_dot;
     let g_delta = g.fixed_rows::<3>(0).into_owned();
     let g_theta = g.fixed_rows::<3>(3).into_owned();
     let f_k = -g_delta - d.fixed_rows::<3>(0);
@@ -99,7 +99,7 @@ pub(crate) fn connection(
     let f_stop_n = -u_hat * tension_n;
 
     let lever_n = ips.r_m - sat.r_m;
-    let energy_j = 0.5 * y.dot(&(model.stiffness * y))
+    let energy_j = 0.5 * y.dot(&(model.stiffness[k] * y))
         + if delta_m > 0.0 {
             0.5 * model.stop_k_n_per_m * delta_m * delta_m
         } else {
@@ -163,7 +163,7 @@ pub(crate) fn loads(
 fn locked_energy_j(model: &ExpandModel, k: usize) -> f64 {
     let d = model.stowed_m[k] - model.anchor_m[k];
     let y = Vector6::new(d.x, d.y, d.z, 0.0, 0.0, 0.0);
-    0.5 * y.dot(&(model.stiffness * y))
+    0.5 * y.dot(&(model.stiffness[k] * y))
 }
 
 #[cfg(test)]
@@ -220,8 +220,8 @@ mod tests {
         // its torque −∂V/∂φ (φ a body-frame rotation of the IPS), by central differences.
         let mut m = model();
         let a = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
-        m.stiffness = a * a.transpose() + Matrix6::identity() * 10.0;
-        m.damping = Matrix6::zeros();
+        m.stiffness[0] = a * a.transpose() + Matrix6::identity() * 10.0;
+        m.damping[0] = Matrix6::zeros();
         let (sat, ips) = states();
         let c = connection(&m, 0, &sat, &ips, false);
         let v = |ips: &BodyState| connection(&m, 0, &sat, ips, false).energy_j;
@@ -275,7 +275,7 @@ mod tests {
     fn dampers_never_deliver_power() {
         // Spring off: the connection's power on the pair, F·(v_k − v_sat(r_k)) + torques, is ≤ 0.
         let mut m = model();
-        m.stiffness = Matrix6::zeros();
+        m.stiffness[0] = Matrix6::zeros();
         let (sat, ips) = states();
         let c = connection(&m, 0, &sat, &ips, false);
         let q0 = unit(&sat.q);

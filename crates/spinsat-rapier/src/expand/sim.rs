@@ -73,7 +73,7 @@ impl<'m> ExpandSim<'m> {
             &mut self.world,
             RigidBodyBuilder::dynamic()
                 .pose(pose(&r_k, &q0))
-                .additional_mass_properties(model.sphere.to_parry())
+                .additional_mass_properties(model.spheres[k].to_parry())
                 .linvel(v_to(&(v_com + w_n.cross(&(r_k - com_old)))))
                 .angvel(v_to(&w_n))
                 .can_sleep(false)

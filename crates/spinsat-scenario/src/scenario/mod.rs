@@ -105,6 +105,18 @@ impl Scenario {
         validate(raw, file)
     }
 
+    /// This scenario as `case` runs it: the case's `[[case.ips]]` entries (masses, spring
+    /// and damper factors) in [`IpsSet::per_ips`], so every per-IPS quantity of the result
+    /// ([`IpsSet::mass_of`], the pack and sphere mass properties, [`Scenario::composite`],
+    /// the hinge springs) is the case's.
+    pub fn for_case(&self, case: &Case) -> Scenario {
+        let mut s = self.clone();
+        if case.ips.len() == s.ips.count {
+            s.ips.per_ips = case.ips.clone();
+        }
+        s
+    }
+
     /// The case called `name`.
     pub fn case(&self, name: &str) -> Result<&Case, ScenarioError> {
         self.cases
@@ -139,7 +151,7 @@ impl Scenario {
     pub fn unfold_pack_mass_properties(&self, k: usize) -> MassProperties {
         let u = &self.unfold;
         let principal = mass::cuboid(
-            self.ips.mass_kg,
+            self.ips.mass_of(k),
             Vector3::new(u.pack_length_m, u.pack_width_m, u.pack_thickness_m),
         );
         let rot = self.ips.azimuth_rotation(k).to_rotation_matrix();
@@ -149,10 +161,34 @@ impl Scenario {
         }
     }
 
-    /// Pack inertia about its hinge line, I_h = J_xx,central + m d² (kg·m²).
+    /// The fixture's pack inertia about its hinge line, I_h = J_xx,central + m d² (kg·m²),
+    /// the inertia the hinge law is given per unit of (paper eq. 8).
     pub fn unfold_hinge_inertia_kg_m2(&self) -> f64 {
-        let mp = self.unfold_pack_mass_properties(0);
-        mp.inertia_kg_m2[(0, 0)] + mp.mass_kg * self.unfold.com_lever_m.powi(2)
+        self.unfold_hinge_inertia_of(usize::MAX)
+    }
+
+    /// Inertia of pack `k` about its hinge line, kg·m² (its own mass; see
+    /// [`Scenario::unfold_hinge_inertia_kg_m2`] for the fixture's).
+    pub fn unfold_hinge_inertia_of(&self, k: usize) -> f64 {
+        // The cuboid's own J_xx: the azimuth turns the pack about x, which leaves it as it is.
+        let u = &self.unfold;
+        let mp = mass::cuboid(
+            self.ips.mass_of(k),
+            Vector3::new(u.pack_length_m, u.pack_width_m, u.pack_thickness_m),
+        );
+        mp.inertia_kg_m2[(0, 0)] + mp.mass_kg * u.com_lever_m.powi(2)
+    }
+
+    /// The hinge spring and damper of pack `k`, physical: k = I_h K s_k (N·m/rad) and
+    /// c = I_h Ξ d_k (N·m·s/rad), with I_h the fixture's pack ([`Scenario::unfold_hinge_inertia_kg_m2`])
+    /// — a hinge keeps its spring when a case gives its pack another mass — and s_k, d_k the
+    /// case's factors.
+    pub fn unfold_hinge_spring_of(&self, k: usize) -> (f64, f64) {
+        let i_h = self.unfold_hinge_inertia_kg_m2();
+        (
+            i_h * self.unfold.stiffness_per_s2 * self.ips.spring_scale_of(k),
+            i_h * self.unfold.damping_per_s * self.ips.damper_scale_of(k),
+        )
     }
 
     /// Relative attitude δq_k(α) of pack `k` for hinge angle α (Bk → B0): rotation about x.
@@ -168,9 +204,14 @@ impl Scenario {
 
     // ----- derived quantities: model E ------------------------------------------------
 
-    /// Mass properties of an inflated IPS (model E), in its own frame.
+    /// Mass properties of an inflated IPS of the fixture's mass (model E), in its own frame.
     pub fn expand_ips_mass_properties(&self) -> MassProperties {
-        let (m, r) = (self.ips.mass_kg, self.expand.sphere_radius_m);
+        self.expand_ips_mass_properties_of(usize::MAX)
+    }
+
+    /// Mass properties of inflated IPS `k` (model E), in its own frame.
+    pub fn expand_ips_mass_properties_of(&self, k: usize) -> MassProperties {
+        let (m, r) = (self.ips.mass_of(k), self.expand.sphere_radius_m);
         match self.expand.shape {
             IpsShape::ThinShell => mass::thin_spherical_shell(m, r),
             IpsShape::SolidSphere => mass::solid_sphere(m, r),
@@ -220,7 +261,7 @@ impl Scenario {
                         Pose::Stowed => self.expand_stowed_com_m(k),
                         Pose::Deployed => self.expand_anchor_m(k),
                     };
-                    (self.expand_ips_mass_properties(), com)
+                    (self.expand_ips_mass_properties_of(k), com)
                 }
             };
             bodies.push((mp, com));

@@ -81,11 +81,30 @@ impl Satellite {
 pub struct IpsSet {
     /// Number of IPS n ≥ 1.
     pub count: usize,
-    /// Mass of each IPS, kg.
+    /// Mass of each IPS, kg (the fixture's; a case may give one IPS another, see
+    /// [`IpsSet::mass_of`]).
     pub mass_kg: f64,
+    /// Per IPS, in a scenario made for one case ([`crate::Scenario::for_case`]): the case's
+    /// `[[case.ips]]` entries; in the fixture's scenario, the nominal IPS.
+    pub per_ips: Vec<IpsCase>,
 }
 
 impl IpsSet {
+    /// Mass of IPS `k`, kg.
+    pub fn mass_of(&self, k: usize) -> f64 {
+        self.per_ips.get(k).map_or(self.mass_kg, |i| i.mass_kg)
+    }
+
+    /// Factor on the spring of IPS `k` (model U hinge K, model E 6-DOF K).
+    pub fn spring_scale_of(&self, k: usize) -> f64 {
+        self.per_ips.get(k).map_or(1.0, |i| i.stiffness_scale)
+    }
+
+    /// Factor on the damper of IPS `k` (model U hinge Ξ, model E 6-DOF Ξ).
+    pub fn damper_scale_of(&self, k: usize) -> f64 {
+        self.per_ips.get(k).map_or(1.0, |i| i.damping_scale)
+    }
+
     /// Azimuth φ_k = 2π k / n of IPS `k` (0-based here; the paper's k − 1).
     pub fn phase_rad(&self, k: usize) -> f64 {
         std::f64::consts::TAU * k as f64 / self.count as f64

@@ -265,8 +265,10 @@ impl Validator<'_> {
                 ),
             );
         }
+        let count = raw.ips.count.clamp(1, MAX_IPS as i64) as usize;
         let ips = IpsSet {
-            count: raw.ips.count.clamp(1, MAX_IPS as i64) as usize,
+            per_ips: vec![IpsCase::nominal(raw.ips.mass_kg); count],
+            count,
             mass_kg: self.positive("ips.mass_kg", raw.ips.mass_kg),
         };
 
