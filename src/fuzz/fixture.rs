@@ -326,7 +326,8 @@ fn run_reference(s: &Scenario, case_index: usize, plan: &Plan) -> Outcome {
     );
     let settings = spinsat_rapier::ReferenceSettings {
         budget: spinsat_rapier::RunBudget {
-            max_steps: 10_000_000,
+            // A 30 ms horizon takes ≈ 3e3 base steps and ≈ 1.4e5 per stop pulse.
+            max_steps: 1_000_000,
             timeout: Some(plan.timeout),
         },
         ..Default::default()
