@@ -134,13 +134,55 @@ pub fn render(s: &Scenario) -> String {
         );
     }
     let _ = writeln!(o, "\ncases");
-    for c in &s.cases {
+    cases(&mut o, s, &s.cases);
+    if !s.covers.is_empty() {
+        let _ = writeln!(
+            o,
+            "\ncovers (rigid with B0 until they separate along e_k; only flights carry them)"
+        );
+        for (c, cover) in s.covers.iter().enumerate() {
+            let (mp, com) = s.cover_mass_properties(c);
+            let _ = writeln!(
+                o,
+                "  cover{} over ips{}  {} kg, CoM {} m (B0), J {} kg·m², separates at {} m/s",
+                c + 1,
+                cover.ips + 1,
+                cover.mass_kg,
+                vec3(&com),
+                mat(&mp.inertia_kg_m2),
+                cover.separation_speed_m_s
+            );
+        }
+    }
+    if !s.flights.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nflights (stowed flight, covers separate, deployment, free flight)"
+        );
+        cases(&mut o, s, &s.flights);
+    }
+    o
+}
+
+/// A time as a person writes it (the release instants are sums, 0.060000000000000005).
+fn time(t: f64) -> String {
+    let r = format!("{:.9}", t);
+    let r = r.trim_end_matches('0').trim_end_matches('.');
+    r.to_string()
+}
+
+fn vec3(v: &nalgebra::Vector3<f64>) -> String {
+    format!("({}, {}, {})", time(v.x), time(v.y), time(v.z))
+}
+
+fn cases(o: &mut String, s: &spinsat_scenario::Scenario, list: &[spinsat_scenario::Case]) {
+    for c in list {
         let releases: Vec<String> = c
             .release_times_s(s.ips.count)
             .iter()
             .map(|t| {
                 if t.is_finite() {
-                    format!("{t}")
+                    time(*t)
                 } else {
                     "never".into()
                 }
@@ -183,6 +225,14 @@ pub fn render(s: &Scenario) -> String {
             }
             let _ = writeln!(o, "    ips{}: {}", k + 1, what.join(", "));
         }
+        if let Some(f) = &c.flight {
+            let seps: Vec<String> = f.separation_s.iter().map(|t| time(*t)).collect();
+            let _ = writeln!(
+                o,
+                "    covers separate at [{}] s, deployment from {} s",
+                seps.join(", "),
+                time(f.deploy_s)
+            );
+        }
     }
-    o
 }

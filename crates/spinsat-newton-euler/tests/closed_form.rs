@@ -21,6 +21,7 @@ fn case(model: ModelKind, interval_s: f64, end_s: f64, step_s: f64) -> Case {
         event_window_s: 0.0,
         latch: false,
         ips: vec![spinsat_scenario::IpsCase::nominal(2.0); 3],
+        flight: None,
     }
 }
 

@@ -25,9 +25,9 @@ mod trajectory;
 
 pub use error::{ScenarioError, TrajectoryError};
 pub use scenario::{
-    Case, Dispersion, ExpandParams, IpsCase, IpsSet, IpsShape, Law, MAX_END_S, MAX_EVENT_ROWS,
-    MAX_IPS, MAX_ROWS, MIN_STEP_S, ModelKind, Override, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML,
-    Pose, Satellite, Scenario, UnfoldParams,
+    Case, Cover, Dispersion, ExpandParams, FlightPlan, IpsCase, IpsSet, IpsShape, Law, MAX_END_S,
+    MAX_EVENT_ROWS, MAX_IPS, MAX_ROWS, MIN_STEP_S, ModelKind, Override, PAPER_FIXTURE_NAME,
+    PAPER_FIXTURE_TOML, Pose, Satellite, Scenario, UnfoldParams,
 };
 pub use trajectory::{
     BodyState, Columns, CsvStream, HingeState, Sample, Trajectory, body_name, csv_header,

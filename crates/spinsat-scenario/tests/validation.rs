@@ -15,7 +15,7 @@ fn closed_form_paper_fixture_mass_properties() {
     assert_relative_eq!(j0[(2, 2)], 49.625, epsilon = 1e-12);
     // I_h = m (w² + t²)/12 + m d² = 2 (0.25 + 0.0025)/12 + 2·0.0625 (docs/physics.md §2).
     assert_relative_eq!(s.unfold_hinge_inertia_kg_m2(), 0.1670833, epsilon = 1e-7);
-    assert_eq!(s.cases.len(), 4);
+    assert_eq!(s.cases.len(), 6);
     let names: Vec<_> = s.cases.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
         names,
@@ -23,7 +23,9 @@ fn closed_form_paper_fixture_mass_properties() {
             "unfold-te0.01",
             "unfold-te0.4",
             "expand-te0.01",
-            "expand-te0.08"
+            "expand-te0.08",
+            "unfold-stuck3",
+            "expand-late2"
         ]
     );
     assert_eq!(s.case("expand-te0.08").unwrap().model, ModelKind::Expand);

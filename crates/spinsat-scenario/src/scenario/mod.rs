@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+mod flight;
 mod overrides;
 mod params;
 mod raw;
@@ -13,6 +14,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use crate::error::ScenarioError;
 use crate::mass::{self, MassProperties};
 
+pub use flight::{Cover, FlightPlan};
 pub use overrides::Override;
 pub use params::{
     Case, Dispersion, ExpandParams, IpsCase, IpsSet, IpsShape, Law, ModelKind, Satellite,
@@ -53,6 +55,13 @@ pub struct Scenario {
     pub expand: ExpandParams,
     /// The working conditions, in fixture order.
     pub cases: Vec<Case>,
+    /// The covers over the stowed IPS (`[[cover]]`), in fixture order; only flights use
+    /// them.
+    pub covers: Vec<Cover>,
+    /// The whole flights (`[[flight]]`, docs/physics.md §11), in fixture order: cases with
+    /// a [`FlightPlan`], kept apart from `cases` (every deployment case is run by the
+    /// report, the goldens and the gate; a flight has stages and models of its own).
+    pub flights: Vec<Case>,
     /// The fields a Monte Carlo study draws (`[[dispersion]]`), in fixture order.
     pub dispersions: Vec<Dispersion>,
     /// What validation let through but a user should hear: an output step that does not
@@ -117,10 +126,11 @@ impl Scenario {
         s
     }
 
-    /// The case called `name`.
+    /// The case or flight called `name`.
     pub fn case(&self, name: &str) -> Result<&Case, ScenarioError> {
         self.cases
             .iter()
+            .chain(&self.flights)
             .find(|c| c.name == name)
             .ok_or_else(|| ScenarioError::UnknownCase {
                 file: self.source.clone(),
@@ -128,6 +138,7 @@ impl Scenario {
                 known: self
                     .cases
                     .iter()
+                    .chain(&self.flights)
                     .map(|c| c.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", "),

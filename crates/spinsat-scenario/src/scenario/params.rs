@@ -196,6 +196,9 @@ pub struct Case {
     /// What is different for each IPS in this case (one entry per IPS, in order; the
     /// fixture's values where the case says nothing).
     pub ips: Vec<IpsCase>,
+    /// A whole flight's stages (a `[[flight]]`): cover separations and the start of the
+    /// deployment; None for a deployment case (`[[case]]`).
+    pub flight: Option<super::FlightPlan>,
 }
 
 /// One IPS in one case: the case's `[[case.ips]]` entry, or the fixture's values.
@@ -275,13 +278,20 @@ impl Dispersion {
 }
 
 impl Case {
-    /// Release time of IPS `k` (0-based): k·te plus its delay, s; +∞ for a stuck IPS.
+    /// Release time of IPS `k` (0-based): k·te plus its delay (plus a flight's deployment
+    /// start), s; +∞ for a stuck IPS.
     pub fn release_time_s(&self, k: usize) -> f64 {
+        let start = self.flight.as_ref().map_or(0.0, |f| f.deploy_s);
         match self.ips.get(k) {
             Some(i) if i.stuck => f64::INFINITY,
-            Some(i) => k as f64 * self.interval_s + i.release_delay_s,
-            None => k as f64 * self.interval_s,
+            Some(i) => start + k as f64 * self.interval_s + i.release_delay_s,
+            None => start + k as f64 * self.interval_s,
         }
+    }
+
+    /// Whether this is a whole flight (`[[flight]]`) rather than a deployment case.
+    pub fn is_flight(&self) -> bool {
+        self.flight.is_some()
     }
 
     /// Whether any IPS differs from the fixture's in this case (stuck, late, another

@@ -15,6 +15,21 @@ pub(super) struct RawScenario {
     pub(super) case: Vec<RawCase>,
     #[serde(default)]
     pub(super) dispersion: Vec<RawDispersion>,
+    #[serde(default)]
+    pub(super) cover: Vec<RawCover>,
+    #[serde(default)]
+    pub(super) flight: Vec<RawCase>,
+}
+
+/// A `[[cover]]` entry: the cover over one stowed IPS (docs/physics.md §11).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawCover {
+    pub(super) index: i64,
+    pub(super) mass_kg: f64,
+    pub(super) inertia_kg_m2: [[f64; 3]; 3],
+    pub(super) com_m: [f64; 3],
+    pub(super) separation_speed_m_s: f64,
 }
 
 #[derive(Deserialize)]
@@ -113,6 +128,10 @@ pub(super) struct RawCase {
     pub(super) latch: bool,
     #[serde(default)]
     pub(super) ips: Vec<RawIpsCase>,
+    /// `[[flight]]` only: the separation instant of each cover, s.
+    pub(super) separation_s: Option<Vec<f64>>,
+    /// `[[flight]]` only: the start of the deployment, s.
+    pub(super) deploy_s: Option<f64>,
 }
 
 /// A `[[case.ips]]` entry: what is different for one IPS in this case.

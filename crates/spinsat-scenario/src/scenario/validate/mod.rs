@@ -1,8 +1,10 @@
 //! Validation of the raw fixture: every rule names the field path and the value.
 
+mod flight;
+
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use super::raw::{RawBlock, RawDispersion, RawIpsCase, RawScenario};
+use super::raw::{RawBlock, RawCase, RawDispersion, RawIpsCase, RawScenario};
 use super::{
     Case, Dispersion, ExpandParams, IpsCase, IpsSet, Law, ModelKind, Satellite, Scenario,
     UnfoldParams,
@@ -408,144 +410,50 @@ impl Validator<'_> {
             self.fail("case", "the fixture defines no [[case]]".into());
         }
         let mut cases: Vec<Case> = Vec::new();
+        let mut taken: Vec<(String, String)> = Vec::new();
         for (i, rc) in raw.case.into_iter().enumerate() {
-            let p = |f: &str| format!("case[{i}].{f}");
-            if rc.name.trim().is_empty() {
-                self.fail(p("name"), "must not be empty".into());
+            let prefix = format!("case[{i}]");
+            for (field, given) in [
+                ("separation_s", rc.separation_s.is_some()),
+                ("deploy_s", rc.deploy_s.is_some()),
+            ] {
+                if given {
+                    self.fail(
+                        format!("{prefix}.{field}"),
+                        "a [[case]] is a deployment; a flight's stages belong in a [[flight]]"
+                            .into(),
+                    );
+                }
             }
-            if let Some(j) = cases.iter().position(|c| c.name == rc.name) {
+            let c = self.case(&prefix, rc, &ips, &taken, 0.0);
+            taken.push((c.name.clone(), prefix));
+            cases.push(c);
+        }
+        let covers = self.covers(&raw.cover, &ips);
+        let mut flights: Vec<Case> = Vec::new();
+        for (i, rc) in raw.flight.into_iter().enumerate() {
+            let prefix = format!("flight[{i}]");
+            let c = self.flight(&prefix, rc, &ips, &taken, &covers);
+            taken.push((c.name.clone(), prefix));
+            flights.push(c);
+        }
+        for (prefix, c) in cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (format!("case[{i}]"), c))
+            .chain(
+                flights
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (format!("flight[{i}]"), c)),
+            )
+        {
+            if c.latch && unfold.stowed_angle_rad == 0.0 {
                 self.fail(
-                    p("name"),
-                    format!("duplicate case name `{}` (also case[{j}])", rc.name),
+                    format!("{prefix}.latch"),
+                    "unfold.stowed_angle_deg is 0: a hinge stowed at its deployed pose would latch at its release".into(),
                 );
             }
-            let interval_s = self.non_negative(&p("interval_s"), rc.interval_s);
-            let end_s = self.positive(&p("end_s"), rc.end_s);
-            let per_ips = self.ips_case(&rc.ips, &ips, i);
-            let last_release = (0..ips.count)
-                .filter(|&k| !per_ips[k].stuck)
-                .map(|k| k as f64 * interval_s + per_ips[k].release_delay_s)
-                .fold(0.0, f64::max);
-            if end_s.is_finite() && interval_s.is_finite() && end_s <= last_release {
-                self.fail(
-                    p("end_s"),
-                    format!(
-                        "{end_s} s ends before the last release at {last_release} s ({} IPS every {interval_s} s)",
-                        ips.count
-                    ),
-                );
-            }
-            if rc.latch && rc.model != ModelKind::Unfold {
-                self.fail(
-                    p("latch"),
-                    "a hinge latch is a model-U feature; this case runs model E".into(),
-                );
-            }
-            self.at_most(
-                &p("end_s"),
-                end_s,
-                MAX_END_S,
-                "the frame N is taken as inertial, and at the ≈ 1e-3 rad/s orbit rate it turns by 100 rad in that time",
-            );
-            let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
-            self.at_least(
-                &p("output_step_s"),
-                output_step_s,
-                MIN_STEP_S,
-                "time itself is resolved to ≈ 1e-11 s at the longest horizon",
-            );
-            if end_s.is_finite() && output_step_s.is_finite() && output_step_s > 0.0 {
-                let rows = end_s / output_step_s;
-                if rows > MAX_ROWS {
-                    self.fail(
-                        p("output_step_s"),
-                        format!(
-                            "{output_step_s} s gives {rows:.3e} rows over {end_s} s, more than {MAX_ROWS:e} (≈ {:.1} TB of CSV)",
-                            rows * 1400.0 / 1e12
-                        ),
-                    );
-                } else if output_step_s > end_s {
-                    self.fail(
-                        p("output_step_s"),
-                        format!(
-                            "{output_step_s} s is longer than the horizon end_s = {end_s} s: no row after t = 0"
-                        ),
-                    );
-                }
-            }
-            let event_step_s = rc.event_step_s.map(|x| {
-                let x = self.positive(&p("event_step_s"), x);
-                self.at_least(
-                    &p("event_step_s"),
-                    x,
-                    MIN_STEP_S,
-                    "time itself is resolved to ≈ 1e-11 s at the longest horizon",
-                )
-            });
-            let event_window_s = match (rc.event_step_s, rc.event_window_s) {
-                (Some(_), Some(w)) => self.positive(&p("event_window_s"), w),
-                (None, Some(w)) => {
-                    self.fail(
-                        p("event_window_s"),
-                        format!("given ({w}) without event_step_s"),
-                    );
-                    w
-                }
-                (Some(_), None) => {
-                    self.fail(
-                        p("event_window_s"),
-                        "missing: event_step_s needs a window".into(),
-                    );
-                    0.0
-                }
-                (None, None) => 0.0,
-            };
-            if let (Some(step), w) = (event_step_s, event_window_s)
-                && step.is_finite()
-                && w.is_finite()
-                && step > 0.0
-            {
-                if w / step > MAX_EVENT_ROWS {
-                    self.fail(
-                        p("event_step_s"),
-                        format!(
-                            "{step} s gives {:.3e} rows in each {w} s window after an event, more than {MAX_EVENT_ROWS:e}",
-                            w / step
-                        ),
-                    );
-                } else if step > w {
-                    self.fail(
-                        p("event_step_s"),
-                        format!("{step} s is longer than its window event_window_s = {w} s"),
-                    );
-                }
-            }
-            // An output step that does not resolve the case is allowed, with a warning.
-            if interval_s > 0.0 && output_step_s > interval_s {
-                self.warnings.push(format!(
-                    "{}: {}: {output_step_s} s is longer than the release interval {interval_s} s: the releases fall between rows",
-                    self.file,
-                    p("output_step_s")
-                ));
-            } else if output_step_s > 0.0 && end_s / output_step_s < 100.0 {
-                self.warnings.push(format!(
-                    "{}: {}: {output_step_s} s gives only {} rows over the {end_s} s horizon: the deployment is not resolved",
-                    self.file,
-                    p("output_step_s"),
-                    (end_s / output_step_s).floor() as u64 + 1
-                ));
-            }
-            cases.push(Case {
-                name: rc.name,
-                model: rc.model,
-                interval_s,
-                end_s,
-                output_step_s,
-                event_step_s,
-                event_window_s,
-                latch: rc.latch,
-                ips: per_ips,
-            });
         }
         let dispersions = raw
             .dispersion
@@ -563,16 +471,169 @@ impl Validator<'_> {
             unfold,
             expand,
             cases,
+            covers,
+            flights,
+        }
+    }
+
+    /// One `[[case]]` or `[[flight]]` entry at `prefix` (`case[2]`, `flight[0]`): the fields
+    /// they share. `taken` holds the names already used (with their paths); `start_s` is
+    /// when the deployment starts (a flight's `deploy_s`, else 0).
+    fn case(
+        &mut self,
+        prefix: &str,
+        rc: RawCase,
+        ips: &IpsSet,
+        taken: &[(String, String)],
+        start_s: f64,
+    ) -> Case {
+        let p = |f: &str| format!("{prefix}.{f}");
+        if rc.name.trim().is_empty() {
+            self.fail(p("name"), "must not be empty".into());
+        }
+        if let Some((_, other)) = taken.iter().find(|(name, _)| *name == rc.name) {
+            self.fail(
+                p("name"),
+                format!("duplicate case name `{}` (also {other})", rc.name),
+            );
+        }
+        let interval_s = self.non_negative(&p("interval_s"), rc.interval_s);
+        let end_s = self.positive(&p("end_s"), rc.end_s);
+        let per_ips = self.ips_case(&rc.ips, ips, prefix);
+        let last_release = (0..ips.count)
+            .filter(|&k| !per_ips[k].stuck)
+            .map(|k| start_s + k as f64 * interval_s + per_ips[k].release_delay_s)
+            .fold(start_s, f64::max);
+        if end_s.is_finite() && interval_s.is_finite() && end_s <= last_release {
+            self.fail(
+                    p("end_s"),
+                    format!(
+                        "{end_s} s ends before the last release at {last_release} s ({} IPS every {interval_s} s)",
+                        ips.count
+                    ),
+                );
+        }
+        if rc.latch && rc.model != ModelKind::Unfold {
+            self.fail(
+                p("latch"),
+                "a hinge latch is a model-U feature; this case runs model E".into(),
+            );
+        }
+        self.at_most(
+                &p("end_s"),
+                end_s,
+                MAX_END_S,
+                "the frame N is taken as inertial, and at the ≈ 1e-3 rad/s orbit rate it turns by 100 rad in that time",
+            );
+        let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
+        self.at_least(
+            &p("output_step_s"),
+            output_step_s,
+            MIN_STEP_S,
+            "time itself is resolved to ≈ 1e-11 s at the longest horizon",
+        );
+        if end_s.is_finite() && output_step_s.is_finite() && output_step_s > 0.0 {
+            let rows = end_s / output_step_s;
+            if rows > MAX_ROWS {
+                self.fail(
+                        p("output_step_s"),
+                        format!(
+                            "{output_step_s} s gives {rows:.3e} rows over {end_s} s, more than {MAX_ROWS:e} (≈ {:.1} TB of CSV)",
+                            rows * 1400.0 / 1e12
+                        ),
+                    );
+            } else if output_step_s > end_s {
+                self.fail(
+                        p("output_step_s"),
+                        format!(
+                            "{output_step_s} s is longer than the horizon end_s = {end_s} s: no row after t = 0"
+                        ),
+                    );
+            }
+        }
+        let event_step_s = rc.event_step_s.map(|x| {
+            let x = self.positive(&p("event_step_s"), x);
+            self.at_least(
+                &p("event_step_s"),
+                x,
+                MIN_STEP_S,
+                "time itself is resolved to ≈ 1e-11 s at the longest horizon",
+            )
+        });
+        let event_window_s = match (rc.event_step_s, rc.event_window_s) {
+            (Some(_), Some(w)) => self.positive(&p("event_window_s"), w),
+            (None, Some(w)) => {
+                self.fail(
+                    p("event_window_s"),
+                    format!("given ({w}) without event_step_s"),
+                );
+                w
+            }
+            (Some(_), None) => {
+                self.fail(
+                    p("event_window_s"),
+                    "missing: event_step_s needs a window".into(),
+                );
+                0.0
+            }
+            (None, None) => 0.0,
+        };
+        if let (Some(step), w) = (event_step_s, event_window_s)
+            && step.is_finite()
+            && w.is_finite()
+            && step > 0.0
+        {
+            if w / step > MAX_EVENT_ROWS {
+                self.fail(
+                        p("event_step_s"),
+                        format!(
+                            "{step} s gives {:.3e} rows in each {w} s window after an event, more than {MAX_EVENT_ROWS:e}",
+                            w / step
+                        ),
+                    );
+            } else if step > w {
+                self.fail(
+                    p("event_step_s"),
+                    format!("{step} s is longer than its window event_window_s = {w} s"),
+                );
+            }
+        }
+        // An output step that does not resolve the case is allowed, with a warning.
+        if interval_s > 0.0 && output_step_s > interval_s {
+            self.warnings.push(format!(
+                    "{}: {}: {output_step_s} s is longer than the release interval {interval_s} s: the releases fall between rows",
+                    self.file,
+                    p("output_step_s")
+                ));
+        } else if output_step_s > 0.0 && end_s / output_step_s < 100.0 {
+            self.warnings.push(format!(
+                    "{}: {}: {output_step_s} s gives only {} rows over the {end_s} s horizon: the deployment is not resolved",
+                    self.file,
+                    p("output_step_s"),
+                    (end_s / output_step_s).floor() as u64 + 1
+                ));
+        }
+        Case {
+            name: rc.name,
+            model: rc.model,
+            interval_s,
+            end_s,
+            output_step_s,
+            event_step_s,
+            event_window_s,
+            latch: rc.latch,
+            ips: per_ips,
+            flight: None,
         }
     }
 
     /// The `[[case.ips]]` entries of case `i`, one per IPS with the fixture's values where
     /// the case says nothing.
-    fn ips_case(&mut self, raw: &[RawIpsCase], ips: &IpsSet, i: usize) -> Vec<IpsCase> {
+    fn ips_case(&mut self, raw: &[RawIpsCase], ips: &IpsSet, prefix: &str) -> Vec<IpsCase> {
         let mut out = vec![IpsCase::nominal(ips.mass_kg); ips.count];
         let mut seen = vec![false; ips.count];
         for (j, r) in raw.iter().enumerate() {
-            let p = |f: &str| format!("case[{i}].ips[{j}].{f}");
+            let p = |f: &str| format!("{prefix}.ips[{j}].{f}");
             if r.index < 1 || r.index > ips.count as i64 {
                 self.fail(
                     p("index"),
