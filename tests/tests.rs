@@ -3,7 +3,9 @@
 
 mod audit;
 mod cli;
+mod flight;
 mod fuzz;
 mod golden;
+mod latch;
 mod reference;
 mod verdict;

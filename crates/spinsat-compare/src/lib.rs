@@ -87,6 +87,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod asymmetry;
 pub mod audit;
 pub mod convergence;
 pub mod deviation;
@@ -102,9 +103,11 @@ pub mod resample;
 pub mod series;
 pub mod verdict;
 
+pub use asymmetry::{AsymmetrySeries, Range, asymmetry};
 pub use audit::{
-    Audit, AuditMetric, AuditSeries, AuditSummary, DECADE_FLOOR, EnergyRise, Figure, Scale,
-    Tolerance, Verdict, analytic_tolerances, audit, reference_tolerances,
+    Audit, AuditMetric, AuditSeries, AuditSummary, DECADE_FLOOR, EnergyRise, Figure, FlightAudit,
+    Scale, SeparationCheck, StageAudit, Tolerance, Verdict, analytic_tolerances, audit,
+    audit_flight, effective_mass_kg, reference_tolerances,
 };
 pub use convergence::{
     Norm, Quantity, order_known, order_three, orders_known, orders_three, richardson,

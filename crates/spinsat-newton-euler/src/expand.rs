@@ -10,6 +10,7 @@ use nalgebra::{Cholesky, Matrix3, Matrix6, U6, UnitQuaternion, Vector3};
 use spinsat_scenario::{BodyState, Sample, Scenario, body_name};
 
 use crate::SimError;
+use crate::covers::Covers;
 use crate::kin::{self, quat_rate, set_quat, set_v3, stack, v3};
 use crate::ode::HybridSystem;
 use crate::record::{Deploy, Sampler};
@@ -55,6 +56,8 @@ pub(crate) struct Expand {
     c_stop: f64,
     released: Vec<bool>,
     taut: Vec<bool>,
+    /// The flight's covers while they are carried (none for a deployment case).
+    pub(crate) covers: Covers,
     /// Cholesky factor of the 6×6 mass matrix of the satellite with its locked IPS (None
     /// if singular); refreshed at every release.
     locked_factor: Option<Cholesky<f64, U6>>,
@@ -150,6 +153,7 @@ impl Expand {
             c_stop: s.expand.stop_damping_n_s_per_m,
             released: vec![false; n],
             taut: vec![false; n],
+            covers: Covers::default(),
             locked_factor: None,
             a0: Vector3::zeros(),
             w0_dot: Vector3::zeros(),
@@ -308,11 +312,16 @@ impl Expand {
             rhs_v -= b * self.mk[k];
             rhs_w -= rho.cross(&b) * self.mk[k] + w0.cross(&(self.jk[k] * w0));
         }
+        let mut rhs = stack(&rhs_v, &rhs_w);
+        if !self.covers.parts.is_empty() {
+            let mut unused = Matrix6::zeros();
+            self.covers.add_to(&w0, &mut unused, Some(&mut rhs));
+        }
         let sol = self
             .locked_factor
             .as_ref()
             .ok_or(SimError::Singular { t_s: t })?
-            .solve(&stack(&rhs_v, &rhs_w));
+            .solve(&rhs);
         self.a0 = sol.fixed_rows::<3>(0).into();
         self.w0_dot = sol.fixed_rows::<3>(3).into();
         // Disturbance: connection loads on the satellite, lock loads of locked IPS.
@@ -325,6 +334,8 @@ impl Expand {
             fd -= f_k;
             md -= self.jk[k] * self.w0_dot + w0.cross(&(self.jk[k] * w0)) + rho.cross(&f_k);
         }
+        self.covers
+            .loads(&self.a0, &self.w0_dot, &w0, &mut fd, &mut md);
         self.fd = fd;
         self.md = md;
         Ok(())
@@ -340,7 +351,13 @@ impl Expand {
     /// Factor the mass matrix of the satellite with its locked IPS rigidly attached, for
     /// the unknowns (R0ᵀ v̇0, ω̇0): [m I, −Σ m_k[ρ_k]×; Σ m_k[ρ_k]×, J_c], symmetric
     /// (−[ρ]× = [ρ]×ᵀ) and positive definite.
-    fn refresh_locked_factor(&mut self) {
+    pub(crate) fn refresh_locked_factor(&mut self) {
+        self.locked_factor = self.rigid_mass_matrix().cholesky();
+    }
+
+    /// The 6×6 mass matrix of the satellite with its locked IPS and attached covers, in
+    /// (R0ᵀv0, ω0).
+    pub(crate) fn rigid_mass_matrix(&self) -> Matrix6<f64> {
         let mut m_lin = self.m0;
         let mut coupling = Matrix3::zeros();
         let mut j_c = self.j0;
@@ -356,7 +373,8 @@ impl Expand {
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-coupling));
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&coupling);
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&j_c);
-        self.locked_factor = m.cholesky();
+        self.covers.add_to(&Vector3::zeros(), &mut m, None);
+        m
     }
 }
 

@@ -29,14 +29,21 @@
 //! ```
 #![warn(missing_docs)]
 
+mod covers;
 mod expand;
+mod flight;
 pub mod kin;
 pub mod ode;
 mod record;
 mod unfold;
 
-use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
+use spinsat_scenario::{
+    BodyState, Case, FlightTrajectory, ModelKind, Sample, Scenario, Trajectory,
+};
 
+use covers::Covers;
+pub use flight::Separation;
+use flight::{Carrier, Flight};
 pub use ode::{Method, Stats};
 
 /// Which analytic model to run.
@@ -210,6 +217,14 @@ pub enum SimError {
     /// The trajectory could not be assembled.
     #[error(transparent)]
     Trajectory(#[from] spinsat_scenario::TrajectoryError),
+    /// The model does not run this kind of case.
+    #[error("case `{case}`: {why}")]
+    Unsupported {
+        /// The case.
+        case: String,
+        /// Why, and what does run it.
+        why: String,
+    },
 }
 
 /// Simulate `case` of `scenario` with `model`; the trajectory holds the case's output grid
@@ -266,7 +281,60 @@ fn run(
     keep: bool,
     sink: &mut dyn FnMut(&[Sample]),
 ) -> Result<(Trajectory, usize, Stats), SimError> {
+    run_any(scenario, case, model, settings, keep, sink).map(|(t, n, s, _)| (t, n, s))
+}
+
+/// A whole flight's run (docs/physics.md §11).
+#[derive(Clone, Debug)]
+pub struct FlightRun {
+    /// The trajectory and the covers' states beside each row.
+    pub flight: FlightTrajectory,
+    /// The cover separations, in time order, as the model applied them.
+    pub separations: Vec<Separation>,
+    /// The integrator's work.
+    pub stats: Stats,
+}
+
+/// Simulate the flight `case` (a `[[flight]]`) with the coupled model or free flight (every
+/// IPS stowed; the covers still separate). The paper form is refused (docs/physics.md §11).
+/// A deployment case runs as well, with no covers.
+pub fn simulate_flight(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+) -> Result<FlightRun, SimError> {
+    let (trajectory, _, stats, covers) =
+        run_any(scenario, case, model, settings, true, &mut |_| {})?;
+    let (rows, separations) =
+        covers.unwrap_or_else(|| (vec![Vec::new(); trajectory.samples.len()], Vec::new()));
+    Ok(FlightRun {
+        flight: FlightTrajectory {
+            trajectory,
+            covers: rows,
+        },
+        separations,
+        stats,
+    })
+}
+
+type CoverRows = (Vec<Vec<BodyState>>, Vec<Separation>);
+
+fn run_any(
+    scenario: &Scenario,
+    case: &Case,
+    model: Model,
+    settings: &Settings,
+    keep: bool,
+    sink: &mut dyn FnMut(&[Sample]),
+) -> Result<(Trajectory, usize, Stats, Option<CoverRows>), SimError> {
     check_settings(settings)?;
+    if case.is_flight() && model == Model::Paper {
+        return Err(SimError::Unsupported {
+            case: case.name.clone(),
+            why: "the paper form does not run a flight: its equations have no parallel-axis terms to carry a cover (docs/physics.md §11); run the coupled model, free flight or the reference".into(),
+        });
+    }
     // The case's IPS: its `[[case.ips]]` entries (masses, spring and damper factors).
     let scenario = &scenario.for_case(case);
     let releases: Vec<f64> = match model {
@@ -274,14 +342,66 @@ fn run(
         _ => case.release_times_s(scenario.ips.count),
     };
     let paper = model == Model::Paper;
+    let run = Drive {
+        scenario,
+        case,
+        releases: &releases,
+        settings,
+        keep,
+    };
     match case.model {
         ModelKind::Unfold => {
-            let sys = unfold::Unfold::new(scenario, paper);
-            record::run_case(sys, scenario, case, &releases, settings, keep, sink)
+            let mut sys = unfold::Unfold::new(scenario, paper);
+            sys.latch = case.latch;
+            run.go(sys, sink)
         }
-        ModelKind::Expand => {
-            let sys = expand::Expand::new(scenario, paper);
-            record::run_case(sys, scenario, case, &releases, settings, keep, sink)
+        ModelKind::Expand => run.go(expand::Expand::new(scenario, paper), sink),
+    }
+}
+
+struct Drive<'a> {
+    scenario: &'a Scenario,
+    case: &'a Case,
+    releases: &'a [f64],
+    settings: &'a Settings,
+    keep: bool,
+}
+
+impl Drive<'_> {
+    fn go<S: Carrier>(
+        &self,
+        mut sys: S,
+        sink: &mut dyn FnMut(&[Sample]),
+    ) -> Result<(Trajectory, usize, Stats, Option<CoverRows>), SimError> {
+        let (s, c) = (self.scenario, self.case);
+        match &c.flight {
+            Some(plan) => {
+                let mut f = Flight::new(sys, Covers::of(s, c));
+                let (t, n, stats) = record::run_case(
+                    &mut f,
+                    s,
+                    c,
+                    self.releases,
+                    &plan.separation_s,
+                    self.settings,
+                    self.keep,
+                    sink,
+                )?;
+                Ok((t, n, stats, Some((f.rows, f.separations))))
+            }
+            None => {
+                let (t, n, stats) = record::run_case(
+                    &mut sys,
+                    s,
+                    c,
+                    self.releases,
+                    &[],
+                    self.settings,
+                    self.keep,
+                    sink,
+                )?;
+                Ok((t, n, stats, None))
+            }
         }
     }
 }

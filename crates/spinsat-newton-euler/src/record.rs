@@ -25,6 +25,9 @@ pub trait Deploy: HybridSystem + Sampler {
     fn initial_state(&self, s: &Scenario) -> Vec<f64>;
     /// Release IPS k (the state may be adjusted).
     fn release(&mut self, k: usize, y: &mut [f64]);
+    /// Cover c of a flight separates (docs/physics.md §11); a model without covers has
+    /// none.
+    fn separate(&mut self, _c: usize, _t: f64, _y: &mut [f64]) {}
 }
 
 /// The requested output instants: the case's base grid i·h (generated as it is served, so
@@ -181,32 +184,42 @@ impl<S: Sampler> Output<S> for Recorder<'_, '_> {
     }
 }
 
-/// Integrate `sys` over `case` from its initial state, releasing IPS k at `releases[k]`
-/// (several IPS released at the same instant are all released at that stop), and record
+/// Integrate `sys` over `case` from its initial state, separating cover c at
+/// `separations[c]` and releasing IPS k at `releases[k]` (several IPS released at the same
+/// instant are all released at that stop), and record
 /// the case's output grid, streaming it to `sink` as it grows; the samples are also
 /// returned when `keep` is set (else the trajectory is empty and memory stays bounded
 /// whatever the horizon). Returns the trajectory, the number of rows and the work.
+#[allow(clippy::too_many_arguments)]
 pub fn run_case<S: Deploy>(
-    mut sys: S,
+    sys: &mut S,
     scenario: &Scenario,
     case: &Case,
     releases: &[f64],
+    separations: &[f64],
     settings: &Settings,
     keep: bool,
     sink: Sink<'_>,
 ) -> Result<(Trajectory, usize, Stats), SimError> {
     let mut y = sys.initial_state(scenario);
-    let mut rec = Recorder::new(case, releases, keep, sink);
+    let events: Vec<f64> = releases.iter().chain(separations).copied().collect();
+    let mut rec = Recorder::new(case, &events, keep, sink);
+    let same = |a: f64, t: f64| (a - t).abs() <= 1e-12 * t.abs().max(1.0);
     let mut release_at = |sys: &mut S, t: f64, y: &mut [f64]| {
+        for (c, &tc) in separations.iter().enumerate() {
+            if same(tc, t) {
+                sys.separate(c, t, y);
+            }
+        }
         for (k, &tk) in releases.iter().enumerate() {
-            if (tk - t).abs() <= 1e-12 * t.abs().max(1.0) {
+            if same(tk, t) {
                 sys.release(k, y);
             }
         }
     };
-    // The integrator stops at each release instant once, in time order (a delayed IPS may
-    // be released after a later one; a stuck one never is).
-    let mut stops: Vec<f64> = releases.iter().copied().filter(|t| t.is_finite()).collect();
+    // The integrator stops at each separation and release instant once, in time order (a
+    // delayed IPS may be released after a later one; a stuck one never is).
+    let mut stops: Vec<f64> = events.iter().copied().filter(|t| t.is_finite()).collect();
     stops.sort_by(f64::total_cmp);
     stops.dedup();
     let span = ode::Integration {
@@ -216,7 +229,7 @@ pub fn run_case<S: Deploy>(
         stops_s: &stops,
         budget: settings.budget,
     };
-    let stats = span.run(&mut sys, &mut y, &mut release_at, &mut rec)?;
+    let stats = span.run(sys, &mut y, &mut release_at, &mut rec)?;
     rec.stream();
     Ok((rec.trajectory, rec.rows, stats))
 }

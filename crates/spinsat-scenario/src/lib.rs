@@ -18,12 +18,14 @@
 #![warn(missing_docs)]
 
 mod error;
+mod flight_trajectory;
 pub mod io;
 pub mod mass;
 mod scenario;
 mod trajectory;
 
 pub use error::{ScenarioError, TrajectoryError};
+pub use flight_trajectory::{FlightTrajectory, cover_name};
 pub use scenario::{
     Case, Cover, Dispersion, ExpandParams, FlightPlan, IpsCase, IpsSet, IpsShape, Law, MAX_END_S,
     MAX_EVENT_ROWS, MAX_IPS, MAX_ROWS, MIN_STEP_S, ModelKind, Override, PAPER_FIXTURE_NAME,

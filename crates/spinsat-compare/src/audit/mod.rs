@@ -4,16 +4,18 @@
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::Serialize;
-use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory, body_name};
+use spinsat_scenario::{BodyState, Case, ModelKind, Scenario, Trajectory, body_name};
 
 use crate::error::CompareError;
 use crate::kinematics::{hinge_angle_rad, relative, rotation_vector, tie_stretch, unit};
 use crate::metrics::ratio;
 use crate::resample::validate;
 
+mod flight;
 mod summary;
 mod tolerance;
 
+pub use flight::{FlightAudit, SeparationCheck, StageAudit, audit_flight, effective_mass_kg};
 pub use summary::{AuditSummary, DECADE_FLOOR, Figure};
 pub use tolerance::{
     AuditMetric, Scale, Tolerance, Verdict, analytic_tolerances, reference_tolerances,
@@ -222,6 +224,16 @@ impl Audit {
     }
 }
 
+/// Body `b` of the audit: the satellite and IPS (`n` of them with the satellite), then the
+/// covers.
+fn name(b: usize, n: usize) -> String {
+    if b < n {
+        body_name(b)
+    } else {
+        spinsat_scenario::cover_name(b - n)
+    }
+}
+
 /// Mass and central inertia (in the body's own frame) of every body of `model`.
 fn bodies(scenario: &Scenario, model: ModelKind) -> Vec<(f64, Matrix3<f64>)> {
     let mut out = vec![(scenario.satellite.mass_kg, scenario.satellite.inertia_kg_m2)];
@@ -252,6 +264,18 @@ fn bodies(scenario: &Scenario, model: ModelKind) -> Vec<(f64, Matrix3<f64>)> {
 /// Rotation matrices use the normalized quaternions; ||q| − 1| is reported on the
 /// quaternions as written.
 pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audit, CompareError> {
+    audit_with(scenario, case, traj, None)
+}
+
+/// [`audit`] with the covers of a flight counted among the bodies (`covers[i]` beside row
+/// i, in the fixture's cover order, their inertia [`Scenario::cover_mass_properties`]): P,
+/// H and the kinetic energy are of every body, on board or gone (docs/physics.md §11).
+pub(crate) fn audit_with(
+    scenario: &Scenario,
+    case: &Case,
+    traj: &Trajectory,
+    covers: Option<&[Vec<BodyState>]>,
+) -> Result<Audit, CompareError> {
     validate(traj, "trajectory")?;
     let scenario = &scenario.for_case(case);
     let expected = scenario.ips.count + 1;
@@ -267,7 +291,27 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
             ),
         });
     }
-    let props = bodies(scenario, case.model);
+    let mut props = bodies(scenario, case.model);
+    let n_covers = covers.map_or(0, |c| c.first().map_or(0, Vec::len));
+    if let Some(c) = covers
+        && (c.len() != traj.samples.len() || n_covers != scenario.covers.len())
+    {
+        return Err(CompareError::BodyCount {
+            what: "covers".into(),
+            expected: scenario.covers.len(),
+            found: n_covers,
+            detail: format!(
+                "one state per cover of the fixture beside each of the {} rows ({} given)",
+                traj.samples.len(),
+                c.len()
+            ),
+        });
+    }
+    for c in 0..n_covers {
+        let (mp, _) = scenario.cover_mass_properties(c);
+        props.push((mp.mass_kg, mp.inertia_kg_m2));
+    }
+    let n_bodies = props.len();
     let total_mass: f64 = props.iter().map(|(m, _)| m).sum();
     let n = traj.samples.len();
     let mut series = AuditSeries {
@@ -278,7 +322,7 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
         potential_j: Vec::with_capacity(n),
         reported_spring_j: Vec::with_capacity(n),
     };
-    let mut vmax = vec![0.0_f64; expected];
+    let mut vmax = vec![0.0_f64; n_bodies];
     let (mut max_q, mut q_body, mut t_q) = (0.0_f64, 0usize, traj.samples[0].t_s);
     let springs: Vec<f64> = (0..scenario.ips.count)
         .map(|k| scenario.unfold_hinge_spring_of(k).0)
@@ -287,12 +331,18 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
         .map(|k| scenario.expand.stiffness * scenario.ips.spring_scale_of(k))
         .collect();
     let k_stop = scenario.expand.stop_stiffness_n_per_m;
-    for s in &traj.samples {
-        let mut rot = Vec::with_capacity(expected);
-        for (b, body) in s.bodies.iter().enumerate() {
+    for (row, s) in traj.samples.iter().enumerate() {
+        let all: Vec<BodyState> = s
+            .bodies
+            .iter()
+            .chain(covers.map_or(&[][..], |c| &c[row][..]))
+            .copied()
+            .collect();
+        let mut rot = Vec::with_capacity(n_bodies);
+        for (b, body) in all.iter().enumerate() {
             let q = unit(&body.q).ok_or_else(|| CompareError::DegenerateQuaternion {
                 what: "trajectory".into(),
-                body: body_name(b),
+                body: name(b, expected),
                 t_s: s.t_s,
             })?;
             let qe = (body.q.norm() - 1.0).abs();
@@ -302,14 +352,8 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
             vmax[b] = vmax[b].max(body.v_m_s.norm());
             rot.push(q);
         }
-        let p: Vector3<f64> = s
-            .bodies
-            .iter()
-            .zip(&props)
-            .map(|(b, (m, _))| b.v_m_s * *m)
-            .sum();
-        let c: Vector3<f64> = s
-            .bodies
+        let p: Vector3<f64> = all.iter().zip(&props).map(|(b, (m, _))| b.v_m_s * *m).sum();
+        let c: Vector3<f64> = all
             .iter()
             .zip(&props)
             .map(|(b, (m, _))| b.r_m * *m)
@@ -318,7 +362,7 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
         let vc = p / total_mass;
         let mut h = Vector3::zeros();
         let mut ke = 0.0;
-        for ((b, (m, j)), q) in s.bodies.iter().zip(&props).zip(&rot) {
+        for ((b, (m, j)), q) in all.iter().zip(&props).zip(&rot) {
             let jw = j * b.w_rad_s;
             h += q * jw + (b.r_m - c).cross(&(b.v_m_s - vc)) * *m;
             ke += 0.5 * m * b.v_m_s.norm_squared() + 0.5 * b.w_rad_s.dot(&jw);
@@ -397,7 +441,7 @@ pub fn audit(scenario: &Scenario, case: &Case, traj: &Trajectory) -> Result<Audi
         max_de_j: max_de,
         t_max_de_s: t_de,
         max_q_norm_error: max_q,
-        q_norm_body: body_name(q_body),
+        q_norm_body: name(q_body, expected),
         t_q_norm_s: t_q,
         max_spring_mismatch_j: max_mis,
         t_spring_mismatch_s: t_mis,

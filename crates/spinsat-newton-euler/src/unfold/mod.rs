@@ -2,12 +2,16 @@
 //!
 //! State y = [r0 (N, 3) | q0 (4) | v0 (N, 3) | ω0 (B0, 3) | α_1..α_n | α̇_1..α̇_n]. The packs'
 //! states follow from the hinge constraint (paper eq. 5). A locked hinge has α = α0,
-//! α̇ = 0 and no degree of freedom.
+//! α̇ = 0 and no degree of freedom; a latched one (docs/physics.md §10) α = 0, α̇ = 0 and
+//! none either.
+
+mod latch;
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use spinsat_scenario::{BodyState, HingeState, Sample, Scenario, body_name};
 
 use crate::SimError;
+use crate::covers::Covers;
 use crate::kin::{self, quat_rate, set_quat, set_v3, stack, v3};
 use crate::ode::HybridSystem;
 use crate::record::{Deploy, Sampler};
@@ -74,6 +78,12 @@ pub(crate) struct Unfold {
     xi_damp: Vec<f64>,
     alpha0: f64,
     released: Vec<bool>,
+    /// The case's hinges latch when they first reach α = 0.
+    pub(crate) latch: bool,
+    /// Hinges that have latched (no degree of freedom, α = 0).
+    latched: Vec<bool>,
+    /// The flight's covers while they are carried (none for a deployment case).
+    pub(crate) covers: Covers,
     /// Index of each released hinge among the α̈ unknowns.
     dof: Vec<Option<usize>>,
     // Scratch, allocated once.
@@ -108,6 +118,9 @@ impl Unfold {
                 .collect(),
             alpha0: s.unfold.stowed_angle_rad,
             released: vec![false; n],
+            latch: false,
+            latched: vec![false; n],
+            covers: Covers::default(),
             dof: vec![None; n],
             elim: Vec::with_capacity(n),
             geom: Vec::with_capacity(n),
@@ -115,6 +128,22 @@ impl Unfold {
                 alpha_ddot: vec![0.0; n],
                 ..Accel::default()
             },
+        }
+    }
+
+    /// Whether hinge k is a degree of freedom: released and not latched.
+    fn free(&self, k: usize) -> bool {
+        self.released[k] && !self.latched[k]
+    }
+
+    /// Number the free hinges among the α̈ unknowns, in IPS order.
+    fn renumber(&mut self) {
+        let mut next = 0;
+        for k in 0..self.n {
+            self.dof[k] = self.free(k).then(|| {
+                next += 1;
+                next - 1
+            });
         }
     }
 
@@ -178,6 +207,7 @@ impl Unfold {
             mbb.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.j0);
             rb.fixed_rows_mut::<3>(3)
                 .copy_from(&(-w0.cross(&(self.j0 * w0))));
+            self.covers.add_to(&w0, &mut mbb, Some(&mut rb));
             for (k, g) in self.geom.iter().enumerate() {
                 let m = self.mk[k];
                 let rx = kin::skew(&g.rho);
@@ -220,7 +250,7 @@ impl Unfold {
             self.acc.w0_dot = xb.fixed_rows::<3>(3).into();
             let mut elim = self.elim.iter();
             for k in 0..n {
-                self.acc.alpha_ddot[k] = match self.dof[k].and(elim.next()) {
+                self.acc.alpha_ddot[k] = match self.dof[k].and_then(|_| elim.next()) {
                     Some((b, d, r)) => (r - b.dot(&xb)) / d,
                     None => 0.0,
                 };
@@ -243,6 +273,8 @@ impl Unfold {
                 md -= tau_cm + g.rho.cross(&f_k);
             }
         }
+        self.covers
+            .loads(&self.acc.a0, &self.acc.w0_dot, &w0, &mut fd, &mut md);
         self.acc.fd = fd;
         self.acc.md = md;
         Ok(())
@@ -252,7 +284,7 @@ impl Unfold {
     fn paper_accelerations(&mut self, y: &[f64], w0: &Vector3<f64>) {
         let n = self.n;
         for k in 0..n {
-            self.acc.alpha_ddot[k] = if self.released[k] {
+            self.acc.alpha_ddot[k] = if self.free(k) {
                 // The hinge torque over this pack's own hinge inertia (1 for the fixture's).
                 let ratio = self.ih / self.ih_k[k];
                 (-self.k_spring[k] * y[HINGES + k] - self.xi_damp[k] * y[HINGES + n + k]) * ratio
@@ -284,6 +316,26 @@ impl HybridSystem for Unfold {
         HINGES + 2 * self.n
     }
 
+    fn n_switches(&self) -> usize {
+        if self.latch { self.n } else { 0 }
+    }
+
+    /// A free hinge's g_k = α_k·sgn(α0): it latches when g turns negative.
+    fn switches(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        let sign = if self.alpha0 < 0.0 { -1.0 } else { 1.0 };
+        for (k, gk) in g.iter_mut().enumerate() {
+            *gk = if self.free(k) {
+                y[HINGES + k] * sign
+            } else {
+                1.0
+            };
+        }
+    }
+
+    fn apply_event(&mut self, t: f64, y: &mut [f64], k: usize) {
+        self.latch_hinge(t, y, k);
+    }
+
     fn deriv(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.geometry(y);
         if self.accelerations(t, y).is_err() {
@@ -297,7 +349,7 @@ impl HybridSystem for Unfold {
         set_v3(dy, V0, &(q0 * self.acc.a0));
         set_v3(dy, W0, &self.acc.w0_dot);
         for k in 0..self.n {
-            dy[HINGES + k] = if self.released[k] {
+            dy[HINGES + k] = if self.free(k) {
                 y[HINGES + self.n + k]
             } else {
                 0.0
@@ -427,12 +479,6 @@ impl Deploy for Unfold {
     /// Free hinge k: it becomes a degree of freedom (numbered in IPS order).
     fn release(&mut self, k: usize, _y: &mut [f64]) {
         self.released[k] = true;
-        let mut next = 0;
-        for k in 0..self.n {
-            self.dof[k] = self.released[k].then(|| {
-                next += 1;
-                next - 1
-            });
-        }
+        self.renumber();
     }
 }
