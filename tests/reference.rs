@@ -12,22 +12,27 @@ use spinsat::pipeline::{self, CaseResult};
 use spinsat_compare::{Bars, Measure, Status, Subject, VerdictTable, judge};
 use spinsat_scenario::{ModelKind, Scenario, Trajectory};
 
-struct Runs {
-    scenario: Scenario,
+pub(crate) struct Runs {
+    pub(crate) scenario: Scenario,
     results: Vec<CaseResult>,
     studies: pipeline::ReferenceStudies,
+    /// The flights, the nutation growth and the energy sink (what the report's flight
+    /// sections show), shared with `stability`.
+    pub(crate) flight: spinsat::flight::FlightStudy,
 }
 
-fn runs() -> &'static Runs {
+pub(crate) fn runs() -> &'static Runs {
     static RUNS: OnceLock<Runs> = OnceLock::new();
     RUNS.get_or_init(|| {
         let scenario = Scenario::paper();
         let results = pipeline::run_all(&scenario, &|_, _| {}).expect("every model runs");
         let studies = pipeline::convergence(&scenario).expect("the convergence study runs");
+        let flight = spinsat::flight::flight_study(&scenario).expect("the flight study runs");
         Runs {
             scenario,
             results,
             studies,
+            flight,
         }
     })
 }

@@ -8,4 +8,5 @@ mod fuzz;
 mod golden;
 mod latch;
 mod reference;
+mod stability;
 mod verdict;

@@ -101,6 +101,7 @@ pub mod metrics;
 pub mod render;
 pub mod resample;
 pub mod series;
+pub mod sink;
 pub mod verdict;
 
 pub use asymmetry::{AsymmetrySeries, Range, asymmetry};
@@ -133,4 +134,5 @@ pub use render::{
 };
 pub use resample::{ResampledPair, common_grid, resample, resample_pair, sample_at, validate};
 pub use series::{Peak, Series, Value, difference, on_common_grid, union_grid};
+pub use sink::{Law, Spinner, deployed_spinner, log_slope};
 pub use verdict::{Bars, Comparison, Line, Measure, Status, VerdictTable, judge};

@@ -165,6 +165,16 @@ impl Expand {
         e
     }
 
+    /// Every IPS free, its tie taut where `y` stretches it (the linearisation about a
+    /// deployed state, docs/physics.md §13).
+    pub(crate) fn free_all(&mut self, y: &[f64]) {
+        self.released.fill(true);
+        self.refresh_locked_factor();
+        for k in 0..self.n {
+            self.taut[k] = self.tie_switch(y, k) > 0.0;
+        }
+    }
+
     fn base(k: usize) -> usize {
         BODY * (k + 1)
     }

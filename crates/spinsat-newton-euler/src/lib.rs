@@ -35,6 +35,7 @@ mod flight;
 pub mod kin;
 pub mod ode;
 mod record;
+pub mod stability;
 mod unfold;
 
 use spinsat_scenario::{
