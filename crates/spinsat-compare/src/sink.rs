@@ -110,48 +110,6 @@ pub fn log_slope(t_s: &[f64], x: &[f64], t_from_s: f64, t_to_s: f64) -> f64 {
     sxy / sxx
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const S: Spinner = Spinner {
-        i_s_kg_m2: 32.0,
-        i_t_kg_m2: 52.0,
-        h_n_m_s: 300.0,
-    };
-
-    #[test]
-    fn energy_and_angle_invert_each_other_and_flip_ends_on_the_major_axis() {
-        for th in [1e-3, 0.1, 0.7, 1.5] {
-            assert!((S.angle_rad(S.energy_j(th)) - th).abs() < 1e-9, "{th}");
-        }
-        let (w, ratio) = S.flip(0.0);
-        assert!((w - 300.0 / 52.0).abs() < 1e-12 && (ratio - 32.0 / 52.0).abs() < 1e-12);
-        // θ̇ = Ṫ / (dT/dθ): against a finite difference of T(θ).
-        let th = 0.4;
-        let dt_dth = (S.energy_j(th + 1e-6) - S.energy_j(th - 1e-6)) / 2e-6;
-        assert!((S.angle_rate(th, -2.0) - (-2.0 / dt_dth)).abs() < 1e-7);
-    }
-
-    #[test]
-    fn the_laws_integrate_their_rates() {
-        // d/dθ of the primitive is 1 / (the law's θ̇ / rate).
-        for (law, rate) in [(Law::Linear, 0.3), (Law::Cubic, 0.02)] {
-            let (a, b) = (0.3, 0.3001);
-            let dt = law.time_s(rate, a, b);
-            let th: f64 = 0.30005;
-            let theta_dot = match law {
-                Law::Linear => rate * th.sin() * th.cos().powi(3),
-                Law::Cubic => rate * th.sin().powi(3) * th.cos(),
-            };
-            assert!((dt - 1e-4 / theta_dot).abs() < 1e-6 * dt, "{law:?}");
-        }
-        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
-        let x: Vec<f64> = t.iter().map(|t| 2.0 * (0.05 * t).exp()).collect();
-        assert!((log_slope(&t, &x, 1.0, 8.0) - 0.05).abs() < 1e-12);
-    }
-}
-
 /// The deployed composite of `case` as a spinner with angular momentum `h`: its moments
 /// about x and transverse at its spinning equilibrium (docs/physics.md §13). Model U: every
 /// hinge at α = 0. Model E: every IPS on its e_k at the radius where spring and tie hold
@@ -200,5 +158,47 @@ pub fn deployed_spinner(
         i_s_kg_m2: i_s,
         i_t_kg_m2: i_t,
         h_n_m_s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const S: Spinner = Spinner {
+        i_s_kg_m2: 32.0,
+        i_t_kg_m2: 52.0,
+        h_n_m_s: 300.0,
+    };
+
+    #[test]
+    fn energy_and_angle_invert_each_other_and_flip_ends_on_the_major_axis() {
+        for th in [1e-3, 0.1, 0.7, 1.5] {
+            assert!((S.angle_rad(S.energy_j(th)) - th).abs() < 1e-9, "{th}");
+        }
+        let (w, ratio) = S.flip(0.0);
+        assert!((w - 300.0 / 52.0).abs() < 1e-12 && (ratio - 32.0 / 52.0).abs() < 1e-12);
+        // θ̇ = Ṫ / (dT/dθ): against a finite difference of T(θ).
+        let th = 0.4;
+        let dt_dth = (S.energy_j(th + 1e-6) - S.energy_j(th - 1e-6)) / 2e-6;
+        assert!((S.angle_rate(th, -2.0) - (-2.0 / dt_dth)).abs() < 1e-7);
+    }
+
+    #[test]
+    fn the_laws_integrate_their_rates() {
+        // d/dθ of the primitive is 1 / (the law's θ̇ / rate).
+        for (law, rate) in [(Law::Linear, 0.3), (Law::Cubic, 0.02)] {
+            let (a, b) = (0.3, 0.3001);
+            let dt = law.time_s(rate, a, b);
+            let th: f64 = 0.30005;
+            let theta_dot = match law {
+                Law::Linear => rate * th.sin() * th.cos().powi(3),
+                Law::Cubic => rate * th.sin().powi(3) * th.cos(),
+            };
+            assert!((dt - 1e-4 / theta_dot).abs() < 1e-6 * dt, "{law:?}");
+        }
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
+        let x: Vec<f64> = t.iter().map(|t| 2.0 * (0.05 * t).exp()).collect();
+        assert!((log_slope(&t, &x, 1.0, 8.0) - 0.05).abs() < 1e-12);
     }
 }
