@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 
 mod compare_cmd;
+mod flight_cmd;
 mod golden_cmd;
 mod progress;
 
@@ -30,7 +31,10 @@ enum Command {
     /// Inspect the scenario.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
-    /// Simulate one working condition with one model and write its trajectory CSV.
+    /// Simulate one working condition with one model and write its trajectory CSV. A whole
+    /// flight (`[[flight]]`: covers separating, the deployment, the free flight after it)
+    /// runs with the coupled model, free flight or the reference (model U), and its CSV has
+    /// the covers' columns `cover<c>_*` besides (docs/format.md).
     Run(RunArgs),
     /// Write the validation report: every case run with the coupled, paper, free-flight and
     /// rapier reference models (cases in parallel), then DIR/validation.md with SVG
@@ -159,7 +163,8 @@ enum ModelArg {
 
 #[derive(clap::Args)]
 struct RunArgs {
-    /// Working condition, e.g. unfold-te0.01 (see `spinsat scenario show`).
+    /// Working condition or flight, e.g. unfold-te0.01 or flight-unfold (see `spinsat
+    /// scenario show`).
     #[arg(long, value_name = "NAME")]
     case: String,
     /// Which model to run.
@@ -239,12 +244,10 @@ fn run(args: RunArgs) -> Result<()> {
         ModelArg::FreeFlight => spinsat_newton_euler::Model::FreeFlight,
         ModelArg::Reference => return run_reference(&scenario, case, &args),
     };
-    let mut settings = match args.rk4_step_s {
-        Some(h) => spinsat_newton_euler::Settings::rk4(h),
-        None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
-    };
-    settings.budget.max_steps = args.max_steps;
-    settings.budget.timeout = Some(timeout(args.timeout)?);
+    if case.is_flight() {
+        return flight_cmd::run(&scenario, case, model, &args.csv, settings_of(&args)?);
+    }
+    let settings = settings_of(&args)?;
     spinsat::preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
@@ -293,6 +296,17 @@ fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// The analytic models' settings from `run`'s options.
+fn settings_of(args: &RunArgs) -> Result<spinsat_newton_euler::Settings> {
+    let mut settings = match args.rk4_step_s {
+        Some(h) => spinsat_newton_euler::Settings::rk4(h),
+        None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
+    };
+    settings.budget.max_steps = args.max_steps;
+    settings.budget.timeout = Some(timeout(args.timeout)?);
+    Ok(settings)
+}
+
 /// `--timeout S` as a duration (positive, finite).
 fn timeout(s: f64) -> Result<std::time::Duration> {
     if !(s > 0.0 && s.is_finite()) {
@@ -321,6 +335,9 @@ fn run_reference(
             spinsat_scenario::ModelKind::Unfold => settings.dt_s = dt,
             spinsat_scenario::ModelKind::Expand => settings.expand_dt_s = dt,
         }
+    }
+    if case.is_flight() {
+        return flight_cmd::run_reference(scenario, case, &args.csv, &settings);
     }
     let bar = progress::bar(&case.name);
     let start = std::time::Instant::now();

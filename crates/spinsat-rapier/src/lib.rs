@@ -162,6 +162,7 @@
 mod convergence;
 mod convert;
 mod expand;
+mod flight;
 mod model;
 mod richardson;
 mod run;
@@ -175,6 +176,7 @@ pub use convergence::{
     ConvergenceRow, ConvergenceTable, Errors, RichardsonRow, convergence_study,
     convergence_study_with, trajectory_errors,
 };
+pub use flight::simulate_flight;
 pub use run::{Pulse, StepLoads, StopEvent};
 pub use settings::{JointKind, ReferenceError, ReferenceSettings, RunBudget};
 pub use simulate::{Reference, free_flight, simulate, simulate_detailed, simulate_with_progress};

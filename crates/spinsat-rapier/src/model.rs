@@ -180,6 +180,11 @@ pub(crate) struct UnfoldModel {
     pub alpha0_rad: f64,
     /// Release times t_k, s.
     pub release_s: Vec<f64>,
+    /// The hinges latch when they first reach α = 0 (docs/physics.md §10).
+    pub latch: bool,
+    /// Where a Richardson pair latches (one instant per hinge, +∞ for none); empty: each
+    /// run latches where its hinge's angle changes sign.
+    pub latch_at_s: Vec<f64>,
     pub initial: InitialState,
     /// What a run of the model may spend.
     pub deadline: Deadline,
@@ -242,6 +247,8 @@ impl UnfoldModel {
             lever_m,
             alpha0_rad: u.stowed_angle_rad,
             release_s: case.release_times_s(n),
+            latch: case.latch,
+            latch_at_s: Vec::new(),
             initial: InitialState::new(scenario),
         }
     }

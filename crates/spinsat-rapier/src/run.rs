@@ -65,6 +65,11 @@ pub struct StepLoads {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct RunOutput {
     pub samples: Vec<Sample>,
+    /// Per row, the bodies riding along (a flight's covers; empty otherwise).
+    pub extras: Vec<Vec<BodyState>>,
+    /// Model U: the hinges latched on a located crossing, (hinge, the crossing interpolated
+    /// on its step), in time order.
+    pub latches: Vec<(usize, f64)>,
     pub flags: Vec<RowFlags>,
     pub events: Vec<StopEvent>,
     pub pulses: Vec<Pulse>,

@@ -95,6 +95,11 @@ pub(crate) fn simulate_on(
             );
             let kind = settings.joints;
             let sub = settings.substeps;
+            if settings.richardson && model.latch {
+                // Both runs latch at the same instants (docs/physics.md §10): those a
+                // coarser pair locates, extrapolated.
+                model.latch_at_s = latch_instants(&model, &outputs, settings, ratio)?;
+            }
             if settings.richardson {
                 let coarse_dt = settings.dt_s * ratio;
                 // Work ∝ 1/dt: the coarse run is 1/(r+1) of the total.
@@ -170,6 +175,35 @@ fn simulate_expand(
         extrapolated: d.extrapolated,
         step_loads: d.step_loads,
     })
+}
+
+/// The latch instant of every hinge from the pair itself (steps rh and h), each run latching
+/// on its own step where α changes sign, the instants extrapolated; +∞ for a hinge that does
+/// not latch in both. (A coarser pair is cheaper but, at rh = 1 ms, not yet first order for
+/// a hinge that crosses after another's latch.)
+fn latch_instants(
+    model: &UnfoldModel,
+    outputs: &[f64],
+    settings: &ReferenceSettings,
+    ratio: f64,
+) -> Result<Vec<f64>, ReferenceError> {
+    let (sub, kind) = (settings.substeps, settings.joints);
+    let at = |dt: f64| -> Result<Vec<Option<f64>>, ReferenceError> {
+        let run = unfold::run(model, kind, outputs, dt, sub, &|_| {})?;
+        Ok((0..model.n)
+            .map(|k| run.latches.iter().find(|l| l.0 == k).map(|l| l.1))
+            .collect())
+    };
+    let fine = at(settings.dt_s)?;
+    let coarse = at(settings.dt_s * ratio)?;
+    Ok(fine
+        .iter()
+        .zip(&coarse)
+        .map(|(f, c)| match (f, c) {
+            (Some(f), Some(c)) => richardson::combine(*f, *c, ratio),
+            _ => f64::INFINITY,
+        })
+        .collect())
 }
 
 /// The last instant of the case's base grid, s.

@@ -23,16 +23,20 @@ use rapier3d_f64::prelude::{
     GenericJointBuilder, JointAxesMask, JointAxis, MotorModel, MultibodyIndex, PhysicsWorld, Pose,
     RigidBodyBuilder, RigidBodyHandle, Vector,
 };
-use spinsat_scenario::{BodyState, HingeState, Sample};
+use spinsat_scenario::BodyState;
 
 use crate::ReferenceError;
 use crate::convert::{pose, q_from, uq_from, v_from, v_to};
 use crate::model::{Inertial, InitialState, UnfoldModel};
-use crate::run::{RowFlags, RunOutput, body_state, check_states, composite_states, unit};
-use crate::schedule::Clock;
+use crate::run::{body_state, composite_states};
+
+mod drive;
+mod latch;
+
+pub(crate) use drive::{Span, drive, loads_from_momentum, run};
 
 /// A model-U world that can be stepped.
-trait UnfoldSim {
+pub(crate) trait UnfoldSim {
     /// Unlock pack k (zero relative velocity).
     fn release(&mut self, k: usize) -> Result<(), ReferenceError>;
     /// Body states now: satellite, then packs.
@@ -46,6 +50,26 @@ trait UnfoldSim {
     /// step after them (first order: the row then holds F_d(t + 2h)).
     fn release_transient_steps(&self) -> usize {
         0
+    }
+    /// Latch hinge k now (docs/physics.md §10): lock it with the impulse that keeps every
+    /// other generalized momentum.
+    fn lock(&mut self, _k: usize) -> Result<(), ReferenceError> {
+        Err(internal(
+            "a hinge latch needs the multibody joints (JointKind::Multibody)",
+        ))
+    }
+    /// States of bodies that ride along besides the satellite and the packs (a flight's
+    /// covers), in order.
+    fn extras(&self) -> Vec<BodyState> {
+        Vec::new()
+    }
+    /// The next scheduled action after `t_s` (a cover separation), s.
+    fn next_action_s(&self, _t_s: f64) -> f64 {
+        f64::INFINITY
+    }
+    /// Perform the actions scheduled at `t_s` (within `tol_s`).
+    fn act(&mut self, _t_s: f64, _tol_s: f64) -> Result<(), ReferenceError> {
+        Ok(())
     }
 }
 
@@ -73,7 +97,11 @@ pub(crate) fn insert_body(world: &mut PhysicsWorld, builder: RigidBodyBuilder) -
     handle
 }
 
-fn dynamic_body(r_m: &Vector3<f64>, q: &UnitQuaternion<f64>, body: &Inertial) -> RigidBodyBuilder {
+pub(crate) fn dynamic_body(
+    r_m: &Vector3<f64>,
+    q: &UnitQuaternion<f64>,
+    body: &Inertial,
+) -> RigidBodyBuilder {
     RigidBodyBuilder::dynamic()
         .pose(pose(r_m, q))
         .additional_mass_properties(body.to_parry())
@@ -95,12 +123,18 @@ pub(crate) fn stowed_composite(init: &InitialState, composite: &Inertial) -> Rig
 // Reduced coordinates.
 // ----------------------------------------------------------------------------------------
 
-struct MultibodySim {
+pub(crate) struct MultibodySim {
     world: PhysicsWorld,
     sat: RigidBodyHandle,
     packs: Vec<RigidBodyHandle>,
     multibody: MultibodyIndex,
     links: Vec<usize>,
+    /// The model (mass properties for the latch's mass matrix).
+    model: UnfoldModel,
+    /// Free rapier bodies riding along (a flight's departed covers), in order.
+    pub(crate) free: Vec<RigidBodyHandle>,
+    /// Hinges that have latched.
+    latched: Vec<bool>,
 }
 
 /// Root DoFs of the free satellite: (v, ω) in N.
@@ -109,13 +143,15 @@ const ROOT_DOFS: usize = 6;
 const ANG_X: usize = 3;
 
 impl MultibodySim {
-    fn new(
+    /// The satellite and its packs, every pack stowed, from the satellite state `init`.
+    pub(crate) fn new(
         model: &UnfoldModel,
+        init: &InitialState,
         dt_s: f64,
         substeps: usize,
     ) -> Result<MultibodySim, ReferenceError> {
         let mut world = new_world(dt_s, substeps);
-        let init = model.initial;
+        let init = *init;
         let sat = insert_body(
             &mut world,
             dynamic_body(&init.r_m, &init.q, &model.satellite),
@@ -193,7 +229,15 @@ impl MultibodySim {
             packs,
             multibody: root.multibody,
             links,
+            model: model.clone(),
+            free: Vec::new(),
+            latched: vec![false; model.n],
         })
+    }
+
+    /// Insert a free body that rides along (a departed cover).
+    pub(crate) fn insert_free(&mut self, builder: RigidBodyBuilder) -> RigidBodyHandle {
+        insert_body(&mut self.world, builder)
     }
 
     fn generalized_velocity(&self) -> Vec<f64> {
@@ -217,6 +261,26 @@ impl UnfoldSim for MultibodySim {
             .ok_or_else(|| internal("missing link"))?;
         link.joint.kinematic = false;
         Ok(())
+    }
+
+    fn lock(&mut self, k: usize) -> Result<(), ReferenceError> {
+        self.lock_hinge(k)
+    }
+
+    fn extras(&self) -> Vec<BodyState> {
+        self.free
+            .iter()
+            .map(|&h| {
+                let rb = &self.world.bodies[h];
+                let q = uq_from(*rb.rotation());
+                body_state(
+                    v_from(rb.translation()),
+                    v_from(rb.linvel()),
+                    q_from(*rb.rotation()),
+                    q.inverse() * v_from(rb.angvel()),
+                )
+            })
+            .collect()
     }
 
     fn bodies(&self) -> Vec<BodyState> {
@@ -262,7 +326,7 @@ impl UnfoldSim for MultibodySim {
 // Maximal coordinates.
 // ----------------------------------------------------------------------------------------
 
-struct ImpulseSim<'m> {
+pub(crate) struct ImpulseSim<'m> {
     model: &'m UnfoldModel,
     world: PhysicsWorld,
     sat: RigidBodyHandle,
@@ -273,7 +337,7 @@ struct ImpulseSim<'m> {
 }
 
 impl<'m> ImpulseSim<'m> {
-    fn new(model: &'m UnfoldModel, dt_s: f64, substeps: usize) -> ImpulseSim<'m> {
+    pub(crate) fn new(model: &'m UnfoldModel, dt_s: f64, substeps: usize) -> ImpulseSim<'m> {
         let mut world = new_world(dt_s, substeps);
         let init = model.initial;
         let locked = vec![true; model.n];
@@ -363,181 +427,7 @@ impl UnfoldSim for ImpulseSim<'_> {
     }
 }
 
-// ----------------------------------------------------------------------------------------
-// The stepping loop shared by both joint kinds.
-// ----------------------------------------------------------------------------------------
-
-/// Hinge angle and rate from the body states: δq = q0*⊗q_k is a rotation about x by α, and
-/// α̇ = x̂·(ω_k − δRᵀω0).
-pub(crate) fn hinge_state(sat: &BodyState, pack: &BodyState) -> HingeState {
-    let dq = unit(&sat.q).inverse() * unit(&pack.q);
-    let alpha_rad = 2.0 * dq.quaternion().i.atan2(dq.quaternion().w);
-    let alpha_rad = wrap_pi(alpha_rad);
-    let w_rel = pack.w_rad_s - dq.inverse() * sat.w_rad_s;
-    HingeState {
-        alpha_rad,
-        alpha_dot_rad_s: w_rel.x,
-    }
-}
-
-fn wrap_pi(a: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    let w = a - tau * (a / tau).round();
-    if w <= -std::f64::consts::PI {
-        w + tau
-    } else {
-        w
-    }
-}
-
-/// Satellite disturbance (F_d, M_d in B0) from its momentum change over one step:
-/// F_d = R0ᵀ m0 (v0⁺ − v0)/h, M_d = J0 ω̇0 + ω0 × J0 ω0 with ω̇0 = R0ᵀ(R0⁺ω0⁺ − R0ω0)/h
-/// (the rate of the satellite's own momenta, lock loads included).
-pub(crate) fn loads_from_momentum(
-    sat: &Inertial,
-    before: &BodyState,
-    after: &BodyState,
-    h_s: f64,
-) -> (Vector3<f64>, Vector3<f64>) {
-    let q0 = unit(&before.q);
-    let q1 = unit(&after.q);
-    let a_n = (after.v_m_s - before.v_m_s) / h_s;
-    let wdot_n = (q1 * after.w_rad_s - q0 * before.w_rad_s) / h_s;
-    let wdot_b = q0.inverse() * wdot_n;
-    let j = &sat.inertia_kg_m2;
-    let w = &before.w_rad_s;
-    let fd = q0.inverse() * (a_n * sat.mass_kg);
-    let md = j * wdot_b + w.cross(&(j * w));
-    (fd, md)
-}
-
-/// Run model U at one step size, producing a row at every instant of `outputs` (sorted,
-/// containing 0 and the end).
-pub(crate) fn run(
-    model: &UnfoldModel,
-    kind: crate::JointKind,
-    outputs: &[f64],
-    dt_s: f64,
-    substeps: usize,
-    progress: &dyn Fn(f64),
-) -> Result<RunOutput, ReferenceError> {
-    match kind {
-        crate::JointKind::Multibody => {
-            let mut sim = MultibodySim::new(model, dt_s, substeps)?;
-            drive(&mut sim, model, outputs, dt_s, progress)
-        }
-        crate::JointKind::Impulse => {
-            let mut sim = ImpulseSim::new(model, dt_s, substeps);
-            drive(&mut sim, model, outputs, dt_s, progress)
-        }
-    }
-}
-
-/// A row waiting for its loads (the momentum change over the step that follows it).
-struct Pending {
-    t_s: f64,
-    bodies: Vec<BodyState>,
-    hinges: Vec<HingeState>,
-    released: Vec<bool>,
-    /// Satellite state at the start of the step whose momentum change gives the loads.
-    from: BodyState,
-    /// Steps still to skip before measuring (the release transient of impulse joints).
-    skip: usize,
-}
-
-fn drive(
-    sim: &mut dyn UnfoldSim,
-    model: &UnfoldModel,
-    outputs: &[f64],
-    dt_s: f64,
-    progress: &dyn Fn(f64),
-) -> Result<RunOutput, ReferenceError> {
-    let clock = Clock::new(dt_s);
-    let end_s = *outputs
-        .last()
-        .ok_or_else(|| internal("no output instants"))?;
-    let mut released = vec![false; model.n];
-    let mut out = RunOutput::default();
-    let mut t_s = 0.0;
-    let mut next_out = 0;
-    let mut pending: Option<Pending> = None;
-    let report_every = ((end_s / dt_s) as u64 / 200).max(1);
-    loop {
-        let mut released_now = false;
-        for (k, done) in released.iter_mut().enumerate() {
-            if !*done && model.release_s[k] <= t_s + clock.tol_at(t_s) {
-                sim.release(k)?;
-                *done = true;
-                released_now = true;
-            }
-        }
-        let now = sim.bodies();
-        check_states(t_s, &now)?;
-        if next_out < outputs.len() && outputs[next_out] <= t_s + clock.tol_at(t_s) {
-            let hinges: Vec<HingeState> =
-                now[1..].iter().map(|p| hinge_state(&now[0], p)).collect();
-            pending = Some(Pending {
-                t_s: outputs[next_out],
-                from: now[0],
-                bodies: now.clone(),
-                hinges,
-                released: released.clone(),
-                skip: if released_now {
-                    sim.release_transient_steps()
-                } else {
-                    0
-                },
-            });
-            next_out += 1;
-        }
-        let next_release = (0..model.n)
-            .filter(|&k| !released[k])
-            .map(|k| model.release_s[k])
-            .fold(f64::INFINITY, f64::min);
-        let next_output = outputs.get(next_out).copied().unwrap_or(f64::INFINITY);
-        let t_next = clock.next_end(t_s, next_release.min(next_output));
-        let h_s = t_next - t_s;
-        sim.step(h_s);
-        out.steps += 1;
-        model.deadline.check(out.steps, t_next)?;
-        if out.steps % report_every == 0 {
-            progress((t_next / end_s).min(1.0));
-        }
-        if let Some(mut p) = pending.take() {
-            let after = sim.bodies();
-            // Skip only while no row is due at the end of this step.
-            let row_due = next_output <= t_next + clock.tol_at(t_next);
-            if p.skip > 0 && !row_due {
-                p.skip -= 1;
-                p.from = after[0];
-                pending = Some(p);
-            } else {
-                let (fd_n, md_n_m) = loads_from_momentum(&model.satellite, &p.from, &after[0], h_s);
-                let alphas: Vec<f64> = p.hinges.iter().map(|h| h.alpha_rad).collect();
-                out.samples.push(Sample {
-                    t_s: p.t_s,
-                    e_spring_j: model.spring_energy_j(&alphas),
-                    bodies: p.bodies,
-                    hinges: p.hinges,
-                    fd_n,
-                    md_n_m,
-                });
-                out.flags.push(RowFlags {
-                    released: p.released,
-                    taut: Vec::new(),
-                });
-            }
-        }
-        t_s = t_next;
-        if next_out >= outputs.len() && pending.is_none() {
-            break;
-        }
-    }
-    progress(1.0);
-    Ok(out)
-}
-
-fn internal(message: &str) -> ReferenceError {
+pub(crate) fn internal(message: &str) -> ReferenceError {
     ReferenceError::Rapier {
         message: message.into(),
     }
