@@ -148,3 +148,27 @@ fn flight_stuck_ips_asymmetry_closed_forms() {
     );
     assert!(swing(&a) > 1e-3, "{}", swing(&a));
 }
+
+/// A stuck IPS belongs to its case's identity both ways: a run where IPS 3 deploys is not a
+/// run of `unfold-stuck3`, and the stuck run is not one of `unfold-te0.01`.
+#[test]
+fn flight_a_stuck_ips_is_part_of_the_case_identity() {
+    let s = Scenario::paper();
+    let (nominal, stuck) = (
+        s.case("unfold-te0.01").unwrap(),
+        s.case("unfold-stuck3").unwrap(),
+    );
+    let run = |c: &Case| simulate(&s, c, Model::Coupled, &Settings::default()).unwrap();
+    let (tn, ts) = (run(nominal), run(stuck));
+    let check = |c: &Case, t: &spinsat_scenario::Trajectory| {
+        spinsat_compare::check_identity(&s, c, &spinsat_compare::Subject::new("run", t))
+    };
+    assert!(check(nominal, &tn).is_ok() && check(stuck, &ts).is_ok());
+    let e = check(stuck, &tn).unwrap_err().to_string();
+    assert!(
+        e.contains("ips3") && e.contains("before its release"),
+        "{e}"
+    );
+    let e = check(nominal, &ts).unwrap_err().to_string();
+    assert!(e.contains("ips3") && e.contains("never leaves"), "{e}");
+}

@@ -8,5 +8,6 @@ mod fuzz;
 mod golden;
 mod latch;
 mod reference;
+mod reference_flight;
 mod stability;
 mod verdict;

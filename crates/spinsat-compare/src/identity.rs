@@ -246,7 +246,12 @@ fn release_instants(
     let releases = case.release_times_s(scenario.ips.count);
     let t_last = samples[samples.len() - 1].t_s;
     for (k, &tk) in releases.iter().enumerate() {
-        let eps = 1e-9 * tk.abs().max(1.0);
+        // A stuck IPS (never released, tk = +∞) must be stowed in every row.
+        let eps = if tk.is_finite() {
+            1e-9 * tk.abs().max(1.0)
+        } else {
+            0.0
+        };
         for s in samples.iter().filter(|s| s.t_s < tk - eps) {
             let gap = stowed_gap(scenario, case, subject, s, k)?;
             if gap > STOWED_TOL {
