@@ -29,7 +29,7 @@ fn report(c: &mut Criterion) {
         b.iter(|| {
             let runs = spinsat::pipeline::run_all(&s, &|_, _| {}).expect("every model runs");
             let conv = spinsat::pipeline::convergence(&s).expect("the study runs");
-            spinsat::pipeline::report_files(&s, &runs, &conv, "embedded fixtures/paper.toml")
+            spinsat::pipeline::report_files(&s, &runs, &conv, None, "embedded fixtures/paper.toml")
                 .expect("the report renders")
         })
     });

@@ -53,6 +53,9 @@ pub struct SinkRun {
     pub case: Case,
     /// The coupled model's run through the flip.
     pub trajectory: Trajectory,
+    /// The linearised growth rate of its deployed composite (its H after the deployment),
+    /// 1/s.
+    pub growth_rate_per_s: f64,
 }
 
 /// Everything the flight sections report.
@@ -76,10 +79,15 @@ pub fn flight_study(scenario: &Scenario) -> Result<FlightStudy> {
         let case = s.cases[0].clone();
         let trajectory = simulate(&s, &case, Model::Coupled, &Settings::adaptive(1e-10, 1e-11))
             .with_context(|| format!("coupled model, {ENERGY_SINK_NAME}"))?;
+        let a = asymmetry(&s, &case, &trajectory, None)?;
+        let i = a.t_s.partition_point(|&t| t < 2.0);
+        let growth_rate_per_s =
+            stability::nutation_mode(&s, &case, a.h_n_m_s[i])?.growth_rate_per_s();
         Ok(SinkRun {
             scenario: s,
             case,
             trajectory,
+            growth_rate_per_s,
         })
     };
     let flights = || -> Result<Vec<(Case, FlightRun)>> {
@@ -163,4 +171,41 @@ fn cubic_runs(scenario: &Scenario) -> Result<Vec<(f64, f64)>> {
             Ok((r.mean, log_slope(&a.t_s, &a.nutation_rad, 10.0, 120.0)))
         })
         .collect()
+}
+
+/// The report's input for sections 7–9 from the study.
+pub fn report_input(study: &FlightStudy) -> spinsat_report::FlightReport<'_> {
+    spinsat_report::FlightReport {
+        flights: study
+            .flights
+            .iter()
+            .map(|(case, run)| spinsat_report::FlightRuns {
+                case,
+                coupled: &run.flight,
+            })
+            .collect(),
+        growth: study
+            .growth
+            .iter()
+            .map(|g| spinsat_report::GrowthFacts {
+                model: g.model,
+                spin_rate_rad_s: g.mode.spin_rate_rad_s,
+                moments_kg_m2: (g.mode.i_s_kg_m2, g.mode.i_t_kg_m2),
+                rigid_rate_rad_s: g.mode.rigid_rate_rad_s,
+                eigenvalue: (g.mode.eigenvalue.re, g.mode.eigenvalue.im),
+                law: g.law,
+                rate: g.rate,
+                runs: g.runs.clone(),
+                theta_deployed_rad: g.theta_deployed_rad,
+                times_s: g.times_s,
+            })
+            .collect(),
+        sink: spinsat_report::SinkRuns {
+            scenario: &study.sink.scenario,
+            case: &study.sink.case,
+            trajectory: &study.sink.trajectory,
+            label: ENERGY_SINK_NAME,
+            growth_rate_per_s: study.sink.growth_rate_per_s,
+        },
+    }
 }

@@ -39,7 +39,8 @@ enum Command {
     /// Write the validation report: every case run with the coupled, paper, free-flight and
     /// rapier reference models (cases in parallel), then DIR/validation.md with SVG
     /// figures (the paper's Figs 6–13 and Table 2, the paper's claims against ours, the
-    /// conservation audit, the reference's convergence). Deterministic: the same inputs
+    /// conservation audit, the reference's convergence, the off-nominal deployments, the
+    /// whole flights with the stability of the spin, the energy sink verified). Deterministic: the same inputs
     /// give byte-identical files. The new report replaces DIR only once it is complete.
     Report(ReportArgs),
     /// Judge trajectory A (the model under test) against trajectory B (the reference, e.g.
@@ -375,19 +376,29 @@ fn report(args: ReportArgs) -> Result<()> {
         .map(|c| multi.add(progress::bar(&c.name)))
         .collect();
     let conv_bar = multi.add(progress::bar("convergence"));
-    let (results, convergence) = rayon::join(
-        || spinsat::pipeline::run_all(&s, &|i, f| progress::set(&bars[i], f)),
+    let flight_bar = multi.add(progress::bar("flights"));
+    let ((results, convergence), flight) = rayon::join(
         || {
-            let t = spinsat::pipeline::convergence(&s);
-            conv_bar.finish_and_clear();
-            t
+            rayon::join(
+                || spinsat::pipeline::run_all(&s, &|i, f| progress::set(&bars[i], f)),
+                || {
+                    let t = spinsat::pipeline::convergence(&s);
+                    conv_bar.finish_and_clear();
+                    t
+                },
+            )
+        },
+        || {
+            let f = spinsat::flight::flight_study(&s);
+            flight_bar.finish_and_clear();
+            f
         },
     );
-    let (results, convergence) = (results?, convergence?);
+    let (results, convergence, flight) = (results?, convergence?, flight?);
     for b in &bars {
         b.finish_and_clear();
     }
-    let files = spinsat::pipeline::report_files(&s, &results, &convergence, &label)?;
+    let files = spinsat::pipeline::report_files(&s, &results, &convergence, Some(&flight), &label)?;
     spinsat::pipeline::write_report(&args.out, &files)?;
     let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
     eprintln!(

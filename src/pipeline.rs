@@ -253,11 +253,12 @@ fn locked_version(krate: &str) -> String {
         .to_string()
 }
 
-/// Render the report files of `results`.
+/// Render the report files of `results` (and of the flight study, sections 7–9, if given).
 pub fn report_files(
     scenario: &Scenario,
     results: &[CaseResult],
     studies: &ReferenceStudies,
+    flight: Option<&crate::flight::FlightStudy>,
     fixture_label: &str,
 ) -> Result<Vec<ReportFile>> {
     let r = ReferenceSettings::default();
@@ -306,6 +307,7 @@ pub fn report_files(
             .chain([("spinsat".to_string(), env!("CARGO_PKG_VERSION").to_string())])
             .collect(),
         fixture_label: fixture_label.into(),
+        flight: flight.map(crate::flight::report_input),
     };
     let mut files = spinsat_report::render(&input)?;
     files.push(ReportFile {

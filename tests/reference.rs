@@ -179,6 +179,7 @@ fn report_in_the_repository_is_fresh() {
         &r.scenario,
         &r.results,
         &r.studies,
+        Some(&r.flight),
         "embedded fixtures/paper.toml",
     )
     .unwrap();

@@ -30,6 +30,7 @@ mod case_figures;
 mod case_section;
 mod claims;
 pub mod figures;
+mod flight;
 mod markdown;
 mod scenario_table;
 mod summary;
@@ -49,6 +50,7 @@ use markdown::{esc, tolerance_text};
 use summary::{claims_section, spin_facts, summary_section};
 
 pub use case_figures::PULSE_WINDOW_S;
+pub use flight::{FlightReport, FlightRuns, GrowthFacts, SinkRuns};
 
 /// The four runs of one working condition.
 #[derive(Clone, Copy, Debug)]
@@ -80,6 +82,8 @@ pub struct ReportInput<'a> {
     pub versions: Vec<(String, String)>,
     /// How the fixture is named in the report, e.g. `embedded fixtures/paper.toml`.
     pub fixture_label: String,
+    /// The flights, the stability of the spin and the energy sink (sections 7–9), if run.
+    pub flight: Option<FlightReport<'a>>,
 }
 
 /// One file of the report.
@@ -149,11 +153,16 @@ pub fn render(input: &ReportInput<'_>) -> Result<Vec<ReportFile>, ReportError> {
     );
     let _ = writeln!(
         md,
-        "Contents: 1. Scenario · 2. Summary · 3. Cases ({}) · 4. The paper's claims vs ours · 5. Reference convergence · 6. Settings and versions\n",
+        "Contents: 1. Scenario · 2. Summary · 3. Cases ({}) · 4. The paper's claims vs ours · 5. Reference convergence · 6. Settings and versions{}\n",
         data.iter()
             .map(|d| format!("`{}`", d.case.name))
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        if input.flight.is_some() {
+            " · 7. Off-nominal deployments · 8. The whole flight and the stability of the spin · 9. The energy sink verified"
+        } else {
+            ""
+        }
     );
     md.push_str(&scenario_table::render(scenario, &input.fixture_label));
     md.push('\n');
@@ -212,6 +221,10 @@ pub fn render(input: &ReportInput<'_>) -> Result<Vec<ReportFile>, ReportError> {
         let _ = writeln!(md, "| {} | {} |", esc(k), esc(v));
     }
 
+    let flight_figures = match &input.flight {
+        Some(f) => flight::render(&mut md, 7, scenario, &data, f)?,
+        None => Vec::new(),
+    };
     let mut files = vec![ReportFile {
         path: PathBuf::from("validation.md"),
         bytes: md.into_bytes(),
@@ -223,6 +236,12 @@ pub fn render(input: &ReportInput<'_>) -> Result<Vec<ReportFile>, ReportError> {
                 bytes: figures::svg(&f.figure)?.into_bytes(),
             });
         }
+    }
+    for f in &flight_figures {
+        files.push(ReportFile {
+            path: f.path.clone(),
+            bytes: figures::svg(&f.figure)?.into_bytes(),
+        });
     }
     Ok(files)
 }

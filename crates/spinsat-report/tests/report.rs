@@ -221,6 +221,7 @@ fn input<'a>(s: &'a Scenario, all: &'a [Runs]) -> ReportInput<'a> {
         ],
         versions: vec![("spinsat-compare".into(), "0.1.0".into())],
         fixture_label: "embedded fixtures/paper.toml".into(),
+        flight: None,
     }
 }
 
