@@ -34,9 +34,17 @@ impl VerdictTable {
         let _ = writeln!(o, "|---|---:|---:|---|---|");
         for l in &self.lines {
             let value = l.value.map_or_else(|| "—".into(), |x| value_text(l, x));
-            let bar = l
-                .bar
-                .map_or_else(|| "—".into(), |b| format!("≤ {}", value_text(l, b)));
+            let bar = l.bar.map_or_else(
+                || "—".into(),
+                |b| {
+                    let u = l.measure.unit();
+                    if u.is_empty() {
+                        format!("≤ {b:e}")
+                    } else {
+                        format!("≤ {b:e} {u}")
+                    }
+                },
+            );
             let status = match l.status {
                 Status::Pass => "pass",
                 Status::Fail => "**FAIL**",
@@ -46,7 +54,7 @@ impl VerdictTable {
             let _ = writeln!(
                 o,
                 "| {} | {value} | {bar} | {status} | {} |",
-                l.measure.label(),
+                l.measure.label().replace('|', "\\|"),
                 l.detail.replace('|', "\\|")
             );
         }
