@@ -109,8 +109,11 @@ pub fn check_identity(
             subject,
             case,
             format!(
-                "it spans [{t0}, {t1}] s, the case [0, {}] s (allowed: one output step, {step} s, at either end)",
-                case.end_s
+                "it spans [{}, {}] s, the case [0, {}] s (allowed: one output step, {} s, at either end)",
+                crate::fmt_trim(t0, 9),
+                crate::fmt_trim(t1, 9),
+                crate::fmt_trim(case.end_s, 9),
+                crate::fmt_trim(step, 6)
             ),
         ));
     }
@@ -254,9 +257,10 @@ fn release_instants(
                     subject,
                     case,
                     format!(
-                        "ips{} has left its stowed pose by {gap:.3e} at t = {} s, before its release at {tk} s in this case",
+                        "ips{} has left its stowed pose by {gap:.3e} at t = {} s, before its release at {} s in this case",
                         k + 1,
-                        s.t_s
+                        crate::fmt_trim(s.t_s, 9),
+                        crate::fmt_trim(tk, 9)
                     ),
                 ));
             }
@@ -285,8 +289,11 @@ fn release_instants(
                     subject,
                     case,
                     format!(
-                        "ips{} leaves its stowed pose at t = {t} s; the case releases it at {tk} s (expected within {w} s after)",
-                        k + 1
+                        "ips{} leaves its stowed pose at t = {} s; the case releases it at {} s (expected within {} s after)",
+                        k + 1,
+                        crate::fmt_trim(t, 9),
+                        crate::fmt_trim(tk, 9),
+                        crate::fmt_trim(w, 6)
                     ),
                 ));
             }
@@ -295,8 +302,9 @@ fn release_instants(
                     subject,
                     case,
                     format!(
-                        "ips{} never leaves its stowed pose; the case releases it at {tk} s",
-                        k + 1
+                        "ips{} never leaves its stowed pose; the case releases it at {} s",
+                        k + 1,
+                        crate::fmt_trim(tk, 9)
                     ),
                 ));
             }
