@@ -46,7 +46,7 @@ use crate::metrics::{Loads, Table, deviation_table_of, disturbance_table_of, rat
 use crate::resample::validate;
 use crate::series::{Series, difference};
 
-use pulses::{Missing, PulsePair, nrmse_outside, pulse_lines, pulse_windows, pulses_of};
+use pulses::{nrmse_outside, pulse_lines, pulse_windows, pulses_of};
 
 pub use bars::{Bars, Measure};
 
@@ -179,8 +179,10 @@ pub struct Comparison<'a> {
     reference: Subject<'a>,
     grid_note: String,
     not_checked: Vec<String>,
-    /// Model E: the pulses of both files, or why there are none.
-    pulses: Option<Result<PulsePair, Missing>>,
+    /// Model E: the pulses of each file (None: it holds no IPS states).
+    pulses: [Option<Vec<Pulse>>; 2],
+    /// Model E: a file resolves a pulse too coarsely to be judged.
+    too_coarse: Option<CompareError>,
     dev: [Deviations; 2],
     fd: [Series<Vector3<f64>>; 2],
     md: [Series<Vector3<f64>>; 2],
@@ -240,15 +242,17 @@ impl<'a> Comparison<'a> {
             deviations_on(reference.traj, free_flight, &grid)?,
         ];
         // Pulses (model E) from each file's own rows.
-        let pulses = match case.model {
-            ModelKind::Expand => Some(match pulses_of(scenario, case, subject, reference) {
-                Ok(Ok(p)) => Ok(p),
-                Ok(Err(no_states)) => Err(Missing::NoStates(no_states)),
-                Err(too_coarse) => Err(Missing::TooCoarse(too_coarse)),
-            }),
-            ModelKind::Unfold => None,
-        };
-        // Each file's loads jump at the releases and at its own tightenings.
+        let (mut pulses, mut too_coarse) = ([None, None], None);
+        if case.model == ModelKind::Expand {
+            for (slot, s) in pulses.iter_mut().zip([subject, reference]) {
+                match pulses_of(scenario, case, s) {
+                    Ok(p) => *slot = p,
+                    Err(e) => too_coarse = Some(e),
+                }
+            }
+        }
+        // Each file's loads jump at the releases and at its own tightenings (a file without
+        // IPS states at the other file's).
         let releases: Vec<f64> = case
             .release_times_s(scenario.ips.count)
             .into_iter()
@@ -266,10 +270,37 @@ impl<'a> Comparison<'a> {
             b.dedup();
             b
         };
-        let (own_s, own_r) = match &pulses {
-            Some(Ok((ps, pr))) => (Some(ps), Some(pr)),
-            _ => (None, None),
+        let (own_s, own_r) = (
+            pulses[0].as_ref().or(pulses[1].as_ref()),
+            pulses[1].as_ref().or(pulses[0].as_ref()),
+        );
+        // The other file's onsets snapped to this file's own rows (within half an event
+        // step), where its jump is.
+        let h_snap = 0.5 * case.event_step_s.unwrap_or(case.output_step_s);
+        let snapped = |own: Option<&Vec<Pulse>>, traj: &Trajectory| -> Option<Vec<Pulse>> {
+            let t = traj.times_s();
+            own.map(|ps| {
+                ps.iter()
+                    .filter_map(|p| {
+                        let i = t.partition_point(|&x| x < p.t_onset_s - h_snap);
+                        t.get(i)
+                            .filter(|&&x| (x - p.t_onset_s).abs() <= h_snap)
+                            .map(|&x| Pulse { t_onset_s: x, ..*p })
+                    })
+                    .collect()
+            })
         };
+        let own_s = if pulses[0].is_some() {
+            own_s.cloned()
+        } else {
+            snapped(own_s, subject.traj)
+        };
+        let own_r = if pulses[1].is_some() {
+            own_r.cloned()
+        } else {
+            snapped(own_r, reference.traj)
+        };
+        let (own_s, own_r) = (own_s.as_ref(), own_r.as_ref());
         let loads = |s: &Subject<'_>, own: Option<&Vec<Pulse>>| -> Result<Loads, CompareError> {
             Loads::from_trajectory_named(s.traj, &breaks(own), s.name)
         };
@@ -282,6 +313,7 @@ impl<'a> Comparison<'a> {
             grid_note,
             not_checked,
             pulses,
+            too_coarse,
             dev,
             fd: [ls.fd_b0_n.resample(&grid)?, lr.fd_b0_n.resample(&grid)?],
             md: [ls.md_b0_n_m.resample(&grid)?, lr.md_b0_n_m.resample(&grid)?],
@@ -341,43 +373,58 @@ impl<'a> Comparison<'a> {
                     .fold(0.0, f64::max);
                 let tau = (m_max / s.expand.stop_stiffness_n_per_m).sqrt();
                 let h_e = self.case.event_step_s.unwrap_or(self.case.output_step_s);
+                if let Some(e) = &self.too_coarse {
+                    return Err(e.clone());
+                }
+                let no_states = |i: usize| {
+                    format!(
+                        "{} holds no IPS states, from which the stop ties are recomputed",
+                        [subject.name, reference.name][i]
+                    )
+                };
                 match &self.pulses {
-                    Some(Ok((ps, pr))) => {
-                        lines.extend(pulse_lines(ps, pr, bars));
-                        let windows = pulse_windows(ps, pr, tau, h_e);
-                        for (m, s, r) in [
-                            (Measure::FdOutsidePulses, fd_s, fd_r),
-                            (Measure::MdOutsidePulses, md_s, md_r),
-                        ] {
-                            let (x, covered) = nrmse_outside(s, r, &windows)?;
-                            lines.push(line(
-                                m,
-                                x,
-                                bars,
-                                format!(
-                                    "{} pulse windows left out ({} s in all)",
-                                    windows.len(),
-                                    crate::fmt_sig(covered, 3)
-                                ),
-                            ));
-                        }
-                    }
-                    Some(Err(Missing::TooCoarse(e))) => return Err(e.clone()),
-                    other => {
-                        let why = match other {
-                            Some(Err(Missing::NoStates(why))) => why.clone(),
-                            _ => "no pulses".into(),
-                        };
+                    [Some(ps), Some(pr)] => lines.extend(pulse_lines(ps, pr, bars)),
+                    [a, _] => {
+                        let why = no_states(if a.is_none() { 0 } else { 1 });
                         for m in [
                             Measure::PulseCount,
                             Measure::PulseOnset,
                             Measure::PulseImpulse,
                             Measure::PulsePeak,
-                            Measure::FdOutsidePulses,
-                            Measure::MdOutsidePulses,
                         ] {
                             lines.push(missing(m, why.clone()));
                         }
+                    }
+                }
+                // The loads outside the pulse windows of whichever files have them.
+                let (ps, pr) = (
+                    self.pulses[0].as_deref().unwrap_or(&[]),
+                    self.pulses[1].as_deref().unwrap_or(&[]),
+                );
+                if self.pulses.iter().any(Option::is_some) {
+                    let windows = pulse_windows(ps, pr, tau, h_e);
+                    for (m, s, r) in [
+                        (Measure::FdOutsidePulses, fd_s, fd_r),
+                        (Measure::MdOutsidePulses, md_s, md_r),
+                    ] {
+                        let (x, covered) = nrmse_outside(s, r, &windows)?;
+                        lines.push(line(
+                            m,
+                            x,
+                            bars,
+                            format!(
+                                "{} pulse windows left out ({} s in all)",
+                                windows.len(),
+                                crate::fmt_sig(covered, 3)
+                            ),
+                        ));
+                    }
+                } else {
+                    for m in [Measure::FdOutsidePulses, Measure::MdOutsidePulses] {
+                        lines.push(missing(
+                            m,
+                            "neither file holds IPS states: the pulse windows are not known".into(),
+                        ));
                     }
                 }
                 // On the union of both files' rows, each jump where its file has it.

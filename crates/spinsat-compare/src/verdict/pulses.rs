@@ -11,62 +11,41 @@ use crate::identity::Subject;
 use crate::metrics::ratio;
 use crate::series::{Series, difference, on_common_grid};
 
-pub(super) type PulsePair = (Vec<Pulse>, Vec<Pulse>);
-
-/// Why a comparison has no pulses.
-pub(super) enum Missing {
-    /// A file holds no IPS states: the pulse lines are not computed.
-    NoStates(String),
-    /// A file resolves a pulse too coarsely: the verdict cannot be had.
-    TooCoarse(CompareError),
-}
-
-/// The stop pulses of both files, or why they cannot be had (a file without IPS states).
-/// A file that resolves a pulse by fewer than [`MIN_PULSE_ROWS`] rows cannot be judged.
+/// The stop pulses of one file from its own rows: None when it holds no IPS states (the
+/// ties are recomputed from them), an error when it resolves a pulse by fewer than
+/// [`MIN_PULSE_ROWS`] rows.
 pub(super) fn pulses_of(
     scenario: &Scenario,
     case: &Case,
-    subject: &Subject<'_>,
-    reference: &Subject<'_>,
-) -> Result<Result<PulsePair, String>, CompareError> {
-    for s in [subject, reference] {
-        if !s.has_ips_states() {
-            return Ok(Err(format!(
-                "{} holds no IPS states, from which the stop ties are recomputed",
-                s.name
-            )));
+    s: &Subject<'_>,
+) -> Result<Option<Vec<Pulse>>, CompareError> {
+    if !s.has_ips_states() {
+        return Ok(None);
+    }
+    let mut all: Vec<Pulse> = tie_histories(scenario, case, s.traj)?
+        .into_iter()
+        .flat_map(|h| h.pulses)
+        .collect();
+    all.sort_by(|a, b| a.ips.cmp(&b.ips).then(a.index.cmp(&b.index)));
+    let t = s.traj.times_s();
+    for p in &all {
+        let end = p.t_stop_s;
+        let rows = t.iter().filter(|&&x| x >= p.t_onset_s && x <= end).count();
+        if rows < MIN_PULSE_ROWS {
+            return Err(CompareError::CannotJudge {
+                measure: "the stop pulses".into(),
+                reason: format!(
+                    "{} resolves pulse {} of ips{} ([{}, {}] s) by {rows} row(s); at least {MIN_PULSE_ROWS} are needed (write extra rows after each tightening, docs/format.md)",
+                    s.name,
+                    p.index,
+                    p.ips,
+                    crate::fmt_trim(p.t_onset_s, 7),
+                    crate::fmt_trim(end, 7)
+                ),
+            });
         }
     }
-    let mut out = Vec::new();
-    for s in [subject, reference] {
-        let mut all: Vec<Pulse> = tie_histories(scenario, case, s.traj)?
-            .into_iter()
-            .flat_map(|h| h.pulses)
-            .collect();
-        all.sort_by(|a, b| a.ips.cmp(&b.ips).then(a.index.cmp(&b.index)));
-        let t = s.traj.times_s();
-        for p in &all {
-            let end = p.t_stop_s;
-            let rows = t.iter().filter(|&&x| x >= p.t_onset_s && x <= end).count();
-            if rows < MIN_PULSE_ROWS {
-                return Err(CompareError::CannotJudge {
-                    measure: "the stop pulses".into(),
-                    reason: format!(
-                        "{} resolves pulse {} of ips{} ([{}, {}] s) by {rows} row(s); at least {MIN_PULSE_ROWS} are needed (write extra rows after each tightening, docs/format.md)",
-                        s.name,
-                        p.index,
-                        p.ips,
-                        crate::fmt_trim(p.t_onset_s, 7),
-                        crate::fmt_trim(end, 7)
-                    ),
-                });
-            }
-        }
-        out.push(all);
-    }
-    let r = out.pop().unwrap_or_default();
-    let s = out.pop().unwrap_or_default();
-    Ok(Ok((s, r)))
+    Ok(Some(all))
 }
 
 pub(super) fn pulse_lines(subject: &[Pulse], reference: &[Pulse], bars: &Bars) -> Vec<Line> {
