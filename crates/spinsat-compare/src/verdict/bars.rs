@@ -144,8 +144,10 @@ impl Bars {
     /// * model E — e_ω NRMSE ≤ 1e-6 (measured 1.2e-7–1.7e-7); every pulse matched; onsets
     ///   within 1e-7 s (measured 1.3e-8–3.1e-8 s); impulses within 2e-5 and peaks within
     ///   3e-5 (measured 3.2e-6 and 7.0e-6); F_d, M_d NRMSE outside the pulse windows ≤
-    ///   1e-4 (measured 1.4e-5 and 6.6e-6). A model that damps dΔ/dt instead of Δ̇ is at
-    ///   e_ω 7e-4, impulses 1.1e-3, peaks 2e-3; the paper form at e_ω ≈ 1.
+    ///   1e-4 (measured 1.4e-5 and 6.6e-6). A model that damps dΔ/dt instead of Δ̇ fails
+    ///   every one of them against the reference goldens (e_ω 1.5e-3–2.6e-3, onsets
+    ///   5e-5–1.2e-4 s, impulses 7e-4–1.8e-3, peaks 1.1e-3–1.6e-3, loads outside the pulses
+    ///   1.5e-3–2.3e-3); the paper form is at e_ω ≈ 1.
     pub fn default_for(model: ModelKind) -> Bars {
         let bars = match model {
             ModelKind::Unfold => vec![

@@ -38,7 +38,9 @@ impl VerdictTable {
                 || "—".into(),
                 |b| {
                     let u = l.measure.unit();
-                    if u.is_empty() {
+                    if l.measure == super::Measure::PulseCount {
+                        format!("≤ {b}")
+                    } else if u.is_empty() {
                         format!("≤ {b:e}")
                     } else {
                         format!("≤ {b:e} {u}")
