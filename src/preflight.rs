@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
+use spinsat_scenario::fmt::num;
 use spinsat_scenario::{Case, ModelKind, Scenario};
 
 /// Bytes of one CSV number at most (ryu's shortest round trip, a sign and a comma).
@@ -50,17 +51,7 @@ pub fn estimate(s: &Scenario, case: &Case) -> Estimate {
     }
 }
 
-/// Bytes as kB, MB, GB, ….
-pub fn human(bytes: f64) -> String {
-    let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
-    let mut x = bytes;
-    let mut u = 0;
-    while x >= 1000.0 && u + 1 < units.len() {
-        x /= 1000.0;
-        u += 1;
-    }
-    format!("{x:.1} {}", units[u])
-}
+pub use spinsat_scenario::fmt::bytes as human;
 
 fn case_path(s: &Scenario, case: &Case) -> String {
     let i = s
@@ -107,7 +98,7 @@ pub fn check_size(s: &Scenario, case: &Case, max_bytes: f64) -> Result<()> {
         bail!(
             "{}: output_step_s = {} s gives ≈ {:.3e} rows (≈ {} of CSV), more than the {} allowed",
             case_path(s, case),
-            case.output_step_s,
+            num(case.output_step_s),
             e.rows,
             human(e.csv_bytes),
             human(max_bytes)
@@ -126,7 +117,7 @@ pub fn check_disk(s: &Scenario, case: &Case, target: &Path, copies: f64) -> Resu
         bail!(
             "{}: output_step_s = {} s gives ≈ {:.3e} rows (≈ {} of CSV), more than the {} free on the disk of {}",
             case_path(s, case),
-            case.output_step_s,
+            num(case.output_step_s),
             e.rows,
             human(need),
             human(free as f64),
@@ -154,7 +145,7 @@ pub fn check_memory(s: &Scenario, cases: &[Case], copies: f64) -> Result<()> {
         bail!(
             "{}: output_step_s = {} s gives ≈ {:.3e} rows; the {copies} trajectories of every case held at once take ≈ {}, more than the {} of memory available",
             case_path(s, worst),
-            worst.output_step_s,
+            num(worst.output_step_s),
             e.rows,
             human(total),
             human(avail)

@@ -194,8 +194,14 @@ fn verdict_judges_a_minimal_file_on_what_it_holds() {
                 // The pulses need the IPS states; the loads outside them are judged with the
                 // reference's pulse windows.
                 assert!(not_computed.contains(&Measure::PulseOnset));
-                assert_eq!(v.line(Measure::FdOutsidePulses).unwrap().status, Status::Pass);
-                assert_eq!(v.line(Measure::MdOutsidePulses).unwrap().status, Status::Pass);
+                assert_eq!(
+                    v.line(Measure::FdOutsidePulses).unwrap().status,
+                    Status::Pass
+                );
+                assert_eq!(
+                    v.line(Measure::MdOutsidePulses).unwrap().status,
+                    Status::Pass
+                );
             }
         }
         assert!(v.not_checked.iter().any(|n| n.contains("release instants")));

@@ -35,6 +35,7 @@ pub mod ode;
 mod record;
 mod unfold;
 
+use spinsat_scenario::fmt::{num, secs};
 use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 pub use ode::{Method, Stats};
@@ -138,7 +139,7 @@ impl Settings {
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// A state component became NaN or infinite.
-    #[error("t = {t_s} s: the state of {body} is not finite ({what})")]
+    #[error("t = {} s: the state of {body} is not finite ({what})", secs(*t_s))]
     NonFinite {
         /// Time of the accepted step, s.
         t_s: f64,
@@ -148,7 +149,7 @@ pub enum SimError {
         what: String,
     },
     /// A state grew beyond any physical value.
-    #[error("t = {t_s} s: {body} diverged: {what}")]
+    #[error("t = {} s: {body} diverged: {what}", secs(*t_s))]
     Diverged {
         /// Time of the accepted step, s.
         t_s: f64,
@@ -159,18 +160,21 @@ pub enum SimError {
     },
     /// The adaptive step fell below round-off.
     #[error(
-        "t = {t_s} s: the step size fell to {h_s:e} s, where {body} is fastest (the tolerance cannot be met: a stiffness or a rate beyond what the model can integrate)"
+        "t = {} s: the step size fell to {} s, below the least step {} s, where {body} is fastest (the tolerance cannot be met: a stiffness or a rate beyond what the model can integrate)",
+        secs(*t_s), num(*h_s), num(*min_s)
     )]
     StepTooSmall {
         /// Time, s.
         t_s: f64,
         /// Step, s.
         h_s: f64,
+        /// The least step allowed at `t_s` ([`Budget::min_step_rel`] × max(1 s, t)), s.
+        min_s: f64,
         /// The body whose state the error estimate is largest in.
         body: String,
     },
     /// The integration spent its budget ([`Budget`]).
-    #[error("t = {t_s} s of {end_s} s: {what}; the fastest motion is in {body}")]
+    #[error("t = {} s of {} s: {what}; the fastest motion is in {body}", secs(*t_s), secs(*end_s))]
     Budget {
         /// Time reached, s.
         t_s: f64,
@@ -184,7 +188,7 @@ pub enum SimError {
     /// A switching function flips back and forth with (almost) no time between the
     /// flips, or more than [`ode::MAX_EVENTS`] events occur: the mode is inconsistent
     /// on both sides (e.g. a stop with negative damping).
-    #[error("t = {t_s} s: the stop of ips{} chatters (events a nanosecond apart, or more than {} events)", switch + 1, ode::MAX_EVENTS)]
+    #[error("t = {} s: the stop of ips{} chatters (events a nanosecond apart, or more than {} events)", secs(*t_s), switch + 1, ode::MAX_EVENTS)]
     Chattering {
         /// Time, s.
         t_s: f64,
@@ -192,7 +196,7 @@ pub enum SimError {
         switch: usize,
     },
     /// The mass matrix lost positive definiteness.
-    #[error("t = {t_s} s: the mass matrix is not positive definite")]
+    #[error("t = {} s: the mass matrix is not positive definite", secs(*t_s))]
     Singular {
         /// Time, s.
         t_s: f64,

@@ -207,7 +207,7 @@ pub enum ReferenceError {
         message: String,
     },
     /// The computation spent its budget ([`RunBudget`]).
-    #[error("the reference spent its budget at t = {t_s} s: {what}")]
+    #[error("the reference spent its budget at t = {} s: {what}", spinsat_scenario::fmt::secs(*t_s))]
     Budget {
         /// Simulated time reached, s.
         t_s: f64,
@@ -215,7 +215,7 @@ pub enum ReferenceError {
         what: String,
     },
     /// A state became non-finite or ran away.
-    #[error("the rapier run diverged at t = {t_s} s: body `{body}`: {message}")]
+    #[error("the rapier run diverged at t = {} s: body `{body}`: {message}", spinsat_scenario::fmt::secs(*t_s))]
     Diverged {
         /// Simulated time of the failure, s.
         t_s: f64,

@@ -1,6 +1,7 @@
 //! The entry points: the reference trajectory of a case (one run, or a Richardson pair) and
 //! the free-flight baseline.
 
+use spinsat_scenario::fmt::num;
 use spinsat_scenario::{Case, ModelKind, Sample, Scenario, Trajectory};
 
 use crate::model::{ExpandModel, UnfoldModel};
@@ -301,11 +302,20 @@ fn check_expand_step(
     if dt_s >= 0.95 * limit {
         return Err(ReferenceError::BadSettings {
             field,
-            message: format!(
-                "step {dt_s:e} s is at or beyond the explicit stop's stability limit {limit:.3e} s \
-                 (keep it below {:.3e} s)",
-                0.95 * limit
-            ),
+            message: if limit < 1e-12 {
+                format!(
+                    "the explicit stop's stability limit is {} s: no step resolves this stop \
+                     (an IPS mass or a stop stiffness beyond what the reference can integrate)",
+                    num(limit)
+                )
+            } else {
+                format!(
+                    "step {} s is at or beyond the explicit stop's stability limit {limit:.3e} s \
+                     (keep it below {:.3e} s)",
+                    num(dt_s),
+                    0.95 * limit
+                )
+            },
         });
     }
     Ok(())

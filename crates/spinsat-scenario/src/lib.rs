@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod fmt;
 pub mod io;
 pub mod mass;
 mod scenario;

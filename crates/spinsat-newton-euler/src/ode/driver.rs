@@ -271,6 +271,7 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
                     return Err(SimError::StepTooSmall {
                         t_s: t,
                         h_s: h,
+                        min_s: h_min,
                         body: self.sys.component_body(w.worst),
                     });
                 }
@@ -292,11 +293,12 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
                         h *= fac.min(1.0);
                     }
                     self.stats.rejected += 1;
-                    if h < self.budget.min_step_rel * t.abs().max(1.0) {
+                    if h < h_min {
                         self.sys.check(t, &w.y1)?;
                         return Err(SimError::StepTooSmall {
                             t_s: t,
                             h_s: h,
+                            min_s: h_min,
                             body: self.sys.component_body(w.worst),
                         });
                     }

@@ -9,6 +9,7 @@ use toml::{Table, Value};
 
 use super::Scenario;
 use crate::error::ScenarioError;
+use crate::fmt::num;
 
 /// One change: a field path and the TOML value to put there.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,6 +53,15 @@ impl Override {
             path: path.into(),
             value,
         })
+    }
+}
+
+/// A value as a person writes it: numbers by [`num`], the rest as TOML.
+fn shown(v: &Value) -> String {
+    match v {
+        Value::Float(x) => num(*x),
+        Value::Array(a) => format!("[{}]", a.iter().map(shown).collect::<Vec<_>>().join(", ")),
+        other => other.to_string(),
     }
 }
 
@@ -153,7 +163,7 @@ impl Scenario {
             "{file} with {}",
             overrides
                 .iter()
-                .map(|o| format!("{}={}", o.path, o.value))
+                .map(|o| format!("{}={}", o.path, shown(&o.value)))
                 .collect::<Vec<_>>()
                 .join(", ")
         );

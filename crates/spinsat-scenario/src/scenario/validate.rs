@@ -8,6 +8,7 @@ use super::{
     UnfoldParams,
 };
 use crate::error::ScenarioError;
+use crate::fmt::{bytes, num};
 use crate::mass;
 
 pub(super) fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
@@ -25,15 +26,6 @@ pub(super) fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> Scena
         line,
         column,
         message: e.message().trim().to_string(),
-    }
-}
-
-/// A number as a person writes it: plain for ordinary magnitudes, else with an exponent.
-fn num(x: f64) -> String {
-    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
     }
 }
 
@@ -68,6 +60,9 @@ pub const MIN_STEP_S: f64 = 1e-9;
 pub const MAX_ROWS: f64 = 1e9;
 /// Most extra rows after one event.
 pub const MAX_EVENT_ROWS: f64 = 1e6;
+/// Bytes of one CSV row of the default three-IPS fixture (1.4 GB for 10⁶ rows of model U),
+/// for the size named in the refusal.
+const CSV_BYTES_PER_ROW: f64 = 1400.0;
 
 impl Validator<'_> {
     fn fail(&mut self, path: impl Into<String>, message: String) {
@@ -82,21 +77,21 @@ impl Validator<'_> {
 
     fn finite(&mut self, path: &str, x: f64) -> f64 {
         if !x.is_finite() {
-            self.fail(path, format!("must be a finite number, got {x}"));
+            self.fail(path, format!("must be a finite number, got {}", num(x)));
         }
         x
     }
 
     fn positive(&mut self, path: &str, x: f64) -> f64 {
         if self.finite(path, x) <= 0.0 && x.is_finite() {
-            self.fail(path, format!("must be > 0, got {x}"));
+            self.fail(path, format!("must be > 0, got {}", num(x)));
         }
         x
     }
 
     fn non_negative(&mut self, path: &str, x: f64) -> f64 {
         if self.finite(path, x) < 0.0 {
-            self.fail(path, format!("must be ≥ 0, got {x}"));
+            self.fail(path, format!("must be ≥ 0, got {}", num(x)));
         }
         x
     }
@@ -279,8 +274,10 @@ impl Validator<'_> {
             self.fail(
                 "unfold.com_lever_m",
                 format!(
-                    "{com_lever_m} m puts the CoM outside the pack: the hinge is on the pack's edge, so the lever to its CoM must be shorter than the pack's width along it ({pack_width_m} m; a uniform pack has {} m)",
-                    pack_width_m / 2.0
+                    "{} m puts the CoM outside the pack: the hinge is on the pack's edge, so the lever to its CoM must be shorter than the pack's width along it ({} m; a uniform pack has {} m)",
+                    num(com_lever_m),
+                    num(pack_width_m),
+                    num(pack_width_m / 2.0)
                 ),
             );
         }
@@ -290,7 +287,8 @@ impl Validator<'_> {
             self.fail(
                 "unfold.stowed_angle_deg",
                 format!(
-                    "{stowed_angle_deg} is outside (−180, 180]: the hinge angle is measured from the deployed pose, and a turn beyond half a revolution is the same pose as one within it"
+                    "{} is outside (−180, 180]: the hinge angle is measured from the deployed pose, and a turn beyond half a revolution is the same pose as one within it",
+                    num(stowed_angle_deg)
                 ),
             );
         }
@@ -363,7 +361,9 @@ impl Validator<'_> {
                 "expand.stowed_radius_m",
                 format!(
                     "the stowed IPS ({} m) would already stretch the tie (from {} m, {} m long)",
-                    x.stowed_radius_m, x.tie_radius_m, x.tie_length_m
+                    num(x.stowed_radius_m),
+                    num(x.tie_radius_m),
+                    num(x.tie_length_m)
                 ),
             );
         }
@@ -372,7 +372,8 @@ impl Validator<'_> {
                 "expand.tie_radius_m",
                 format!(
                     "{} m is off the satellite (radius {} m): the tie is attached to the satellite's surface or inside it",
-                    x.tie_radius_m, satellite.radius_m
+                    num(x.tie_radius_m),
+                    num(satellite.radius_m)
                 ),
             );
         }
@@ -381,7 +382,8 @@ impl Validator<'_> {
                 "expand.stowed_radius_m",
                 format!(
                     "{} m is inside the satellite (radius {} m): the stowed IPS is folded on its surface",
-                    x.stowed_radius_m, satellite.radius_m
+                    num(x.stowed_radius_m),
+                    num(satellite.radius_m)
                 ),
             );
         }
@@ -390,7 +392,8 @@ impl Validator<'_> {
                 "expand.tie_length_m",
                 format!(
                     "{} m is shorter than the sphere's radius ({} m): the taut tie would pull the inflated sphere into the satellite",
-                    x.tie_length_m, x.sphere_radius_m
+                    num(x.tie_length_m),
+                    num(x.sphere_radius_m)
                 ),
             );
         }
@@ -399,7 +402,8 @@ impl Validator<'_> {
                 "expand.anchor_radius_m",
                 format!(
                     "{} m is not beyond the stowed CoM ({} m): the spring must pull the released IPS outward, or it never deploys",
-                    x.anchor_radius_m, x.stowed_radius_m
+                    num(x.anchor_radius_m),
+                    num(x.stowed_radius_m)
                 ),
             );
         }
@@ -430,8 +434,11 @@ impl Validator<'_> {
                 self.fail(
                     p("end_s"),
                     format!(
-                        "{end_s} s ends before the last release at {last_release} s ({} IPS every {interval_s} s)",
-                        ips.count
+                        "{} s ends before the last release at {} s ({} IPS every {} s)",
+                        num(end_s),
+                        num(last_release),
+                        ips.count,
+                        num(interval_s)
                     ),
                 );
             }
@@ -448,31 +455,37 @@ impl Validator<'_> {
                 "the frame N is taken as inertial, and at the ≈ 1e-3 rad/s orbit rate it turns by 100 rad in that time",
             );
             let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
-            self.at_least(
-                &p("output_step_s"),
-                output_step_s,
-                MIN_STEP_S,
-                "time itself is resolved to ≈ 1e-11 s at the longest horizon",
-            );
+            // The size first: it says more than the bound on the step alone.
             if end_s.is_finite() && output_step_s.is_finite() && output_step_s > 0.0 {
                 let rows = end_s / output_step_s;
                 if rows > MAX_ROWS {
                     self.fail(
                         p("output_step_s"),
                         format!(
-                            "{output_step_s} s gives {rows:.3e} rows over {end_s} s, more than {MAX_ROWS:e} (≈ {:.1} TB of CSV)",
-                            rows * 1400.0 / 1e12
+                            "{} s gives {rows:.1e} rows over {} s, more than {MAX_ROWS:e} (≈ {} of CSV at ≈ {} a row)",
+                            num(output_step_s),
+                            num(end_s),
+                            bytes(rows * CSV_BYTES_PER_ROW),
+                            bytes(CSV_BYTES_PER_ROW),
                         ),
                     );
                 } else if output_step_s > end_s {
                     self.fail(
                         p("output_step_s"),
                         format!(
-                            "{output_step_s} s is longer than the horizon end_s = {end_s} s: no row after t = 0"
+                            "{} s is longer than the horizon end_s = {} s: no row after t = 0",
+                            num(output_step_s),
+                            num(end_s)
                         ),
                     );
                 }
             }
+            self.at_least(
+                &p("output_step_s"),
+                output_step_s,
+                MIN_STEP_S,
+                "time itself is resolved to ≈ 1e-11 s at the longest horizon",
+            );
             let event_step_s = rc.event_step_s.map(|x| {
                 let x = self.positive(&p("event_step_s"), x);
                 self.at_least(
@@ -509,30 +522,40 @@ impl Validator<'_> {
                     self.fail(
                         p("event_step_s"),
                         format!(
-                            "{step} s gives {:.3e} rows in each {w} s window after an event, more than {MAX_EVENT_ROWS:e}",
-                            w / step
+                            "{} s gives {:.3e} rows in each {} s window after an event, more than {MAX_EVENT_ROWS:e}",
+                            num(step),
+                            w / step,
+                            num(w)
                         ),
                     );
                 } else if step > w {
                     self.fail(
                         p("event_step_s"),
-                        format!("{step} s is longer than its window event_window_s = {w} s"),
+                        format!(
+                            "{} s is longer than its window event_window_s = {} s",
+                            num(step),
+                            num(w)
+                        ),
                     );
                 }
             }
             // An output step that does not resolve the case is allowed, with a warning.
             if interval_s > 0.0 && output_step_s > interval_s {
                 self.warnings.push(format!(
-                    "{}: {}: {output_step_s} s is longer than the release interval {interval_s} s: the releases fall between rows",
+                    "{}: {}: {} s is longer than the release interval {} s: the releases fall between rows",
                     self.file,
-                    p("output_step_s")
+                    p("output_step_s"),
+                    num(output_step_s),
+                    num(interval_s)
                 ));
             } else if output_step_s > 0.0 && end_s / output_step_s < 100.0 {
                 self.warnings.push(format!(
-                    "{}: {}: {output_step_s} s gives only {} rows over the {end_s} s horizon: the deployment is not resolved",
+                    "{}: {}: {} s gives only {} rows over the {} s horizon: the deployment is not resolved",
                     self.file,
                     p("output_step_s"),
-                    (end_s / output_step_s).floor() as u64 + 1
+                    num(output_step_s),
+                    (end_s / output_step_s).floor() as u64 + 1,
+                    num(end_s)
                 ));
             }
             cases.push(Case {
@@ -658,7 +681,9 @@ impl Validator<'_> {
                     self.fail(
                         p("uniform"),
                         format!(
-                            "[{low}, {high}] is empty: the lower bound must be below the upper"
+                            "[{}, {}] is empty: the lower bound must be below the upper",
+                            num(low),
+                            num(high)
                         ),
                     );
                 }
