@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 mod compare_cmd;
 mod golden_cmd;
 mod progress;
+mod studies_cmd;
 
 /// Verification harness for the dynamics of a spinning satellite deploying inflatable
 /// protective structures (Shang et al., Aerospace 10 (2023) 971): analytic Newton–Euler
@@ -59,6 +60,15 @@ enum Command {
     /// verdict of `compare`). Exit status 0 all pass, 1 any differs or fails, 2 an error
     /// (missing goldens…).
     Check(CheckArgs),
+    /// Sweep one or two fixture fields over a grid and record, per point, the metrics
+    /// studies use: peak ‖F_d‖ and ‖M_d‖, both impulses, the deployment duration, the
+    /// final spin rate, the residual nutation (satellite x axis against H at the end) and
+    /// the audit's ΔH. Every point is validated like a fixture before any runs (a bad path,
+    /// range or resulting fixture is an error naming it); the points run in parallel. Writes
+    /// DIR/sweep.csv, DIR/sweep.md (the smallest peaks, against the nominal fixture) and
+    /// figures: each metric against the field, or a heat map per metric for two fields.
+    /// A point whose run fails is recorded with its error (exit status 0).
+    Sweep(studies_cmd::SweepArgs),
 }
 
 #[derive(clap::Args)]
@@ -496,6 +506,7 @@ fn main() -> ExitCode {
             .map(|()| true),
         Command::Run(args) => run(args).map(|()| true),
         Command::Report(args) => report(args).map(|()| true),
+        Command::Sweep(args) => studies_cmd::sweep_cmd(args).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -30,9 +30,11 @@ mod case_figures;
 mod case_section;
 mod claims;
 pub mod figures;
+pub mod heatmap;
 mod markdown;
 mod scenario_table;
 mod summary;
+pub mod sweep_section;
 
 use std::fmt::Write;
 use std::path::PathBuf;

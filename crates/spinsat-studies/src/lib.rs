@@ -18,9 +18,14 @@
 #![warn(missing_docs)]
 
 pub mod fixture;
+pub mod grid;
 pub mod metrics;
+pub mod out;
 pub mod run;
+pub mod sweep;
 
 pub use fixture::{Fixture, PathError};
+pub use grid::{Axis, AxisError};
 pub use metrics::{Accumulator, METRICS, MetricDef, MetricsError, RunMetrics};
 pub use run::{Engine, RunError, run_metrics, target_settings};
+pub use sweep::{Point, Sweep, SweepError, SweepSpec};

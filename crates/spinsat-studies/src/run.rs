@@ -1,7 +1,7 @@
 //! One run of a study: a scenario and case through a model, to its metrics, without
 //! keeping the trajectory.
 
-use spinsat_newton_euler::{Model, Settings};
+use spinsat_newton_euler::{Budget, Model, Settings};
 use spinsat_rapier::ReferenceSettings;
 use spinsat_scenario::{Case, ModelKind, Scenario};
 
@@ -16,12 +16,23 @@ pub enum Engine {
         model: Model,
         /// Integration settings; `None`: [`target_settings`] of the case's model.
         settings: Option<Settings>,
+        /// What one run may spend (replaces the settings' budget), if given.
+        budget: Option<Budget>,
     },
     /// The rapier reference at the given settings (seconds per run).
     Reference(ReferenceSettings),
 }
 
 impl Engine {
+    /// An analytic model at the target tolerances ([`target_settings`]).
+    pub fn analytic(model: Model) -> Engine {
+        Engine::Analytic {
+            model,
+            settings: None,
+            budget: None,
+        }
+    }
+
     /// The name used on the command line and in tables.
     pub fn name(&self) -> &'static str {
         match self {
@@ -89,8 +100,15 @@ pub fn run_metrics(
     engine: &Engine,
 ) -> Result<RunMetrics, RunError> {
     match engine {
-        Engine::Analytic { model, settings } => {
-            let settings = settings.unwrap_or_else(|| target_settings(case.model));
+        Engine::Analytic {
+            model,
+            settings,
+            budget,
+        } => {
+            let mut settings = settings.unwrap_or_else(|| target_settings(case.model));
+            if let Some(b) = budget {
+                settings.budget = *b;
+            }
             let mut acc = Accumulator::new(scenario, case);
             spinsat_newton_euler::simulate_to_sink(
                 scenario,

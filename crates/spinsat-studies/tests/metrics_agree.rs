@@ -39,6 +39,7 @@ fn streamed_metrics_equal_the_whole_trajectory_metrics() {
                 &Engine::Analytic {
                     model,
                     settings: Some(settings),
+                    budget: None,
                 },
             )
             .unwrap();

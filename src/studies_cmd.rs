@@ -1,0 +1,197 @@
+//! `spinsat sweep` and the pieces the study commands share: the fixture as a study uses
+//! it, the model choice, the output folders.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use spinsat_report::ReportFile;
+use spinsat_scenario::{Override, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML};
+use spinsat_studies::{Axis, Engine, Fixture, SweepSpec, out, sweep};
+
+use crate::{FixtureArg, progress};
+
+/// The model a study runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyModel {
+    /// The exact Newton–Euler model (the default).
+    Coupled,
+    /// The equations as published (paper eqs. 9 and 12).
+    Paper,
+    /// The rapier reference (seconds per run: for short sweeps).
+    Reference,
+}
+
+/// The engine of `model`, with the analytic models at `rtol` (default: the accuracy-target
+/// tolerance of the case's model, docs/performance.md) and `timeout` seconds per run.
+pub fn engine(model: StudyModel, rtol: Option<f64>, timeout: f64) -> Result<Engine> {
+    if !(timeout > 0.0 && timeout.is_finite()) {
+        anyhow::bail!("--timeout must be a positive number of seconds, got {timeout}");
+    }
+    let budget = spinsat_newton_euler::Budget {
+        timeout: Some(std::time::Duration::from_secs_f64(timeout)),
+        ..Default::default()
+    };
+    let analytic = |m| {
+        let settings = rtol.map(|r| spinsat_newton_euler::Settings::adaptive(r, 0.1 * r));
+        Engine::Analytic {
+            model: m,
+            settings,
+            budget: Some(budget),
+        }
+    };
+    Ok(match model {
+        StudyModel::Coupled => analytic(spinsat_newton_euler::Model::Coupled),
+        StudyModel::Paper => analytic(spinsat_newton_euler::Model::Paper),
+        StudyModel::Reference => Engine::Reference(spinsat_rapier::ReferenceSettings {
+            budget: spinsat_rapier::RunBudget {
+                timeout: Some(std::time::Duration::from_secs_f64(timeout)),
+                ..Default::default()
+            },
+            ..Default::default()
+        }),
+    })
+}
+
+/// The fixture of `arg` with its `--set` changes written in.
+pub fn fixture(arg: &FixtureArg) -> Result<Fixture> {
+    let overrides = arg
+        .set
+        .iter()
+        .map(|t| Override::parse(t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let f = match &arg.fixture {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read the fixture", path.display()))?;
+            Fixture::new(&text, &path.display().to_string(), &overrides)?
+        }
+        None => Fixture::new(PAPER_FIXTURE_TOML, PAPER_FIXTURE_NAME, &overrides)?,
+    };
+    for w in &f.scenario(&[])?.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(f)
+}
+
+/// `spinsat sweep`.
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// Working condition run at every point, e.g. unfold-te0.01.
+    #[arg(long, value_name = "NAME")]
+    pub case: String,
+    /// An axis: the field path (as validation messages name it), then FROM:TO:N — N
+    /// evenly spaced values, both ends included. Once for a 1-D sweep, twice for a 2-D
+    /// grid (first axis outermost). E.g. `--param case[unfold-te0.01].interval_s=0:0.5:51`,
+    /// `--param unfold.damping_per_s=5:20:16`, `--param expand.stop.damping_n_s_per_m=…`,
+    /// `--param case[expand-te0.01].ips[0].release_delay_s=…` (where the case has
+    /// `[[case.ips]]` entries).
+    #[arg(long = "param", value_name = "PATH=FROM:TO:N", required = true)]
+    pub params: Vec<String>,
+    /// Which model runs the points.
+    #[arg(long, value_enum, default_value = "coupled")]
+    pub model: StudyModel,
+    /// Output folder: sweep.csv (one row per point: the axes, the metrics, status, error;
+    /// the nominal fixture last), sweep.md and figures/ (each metric against the axis,
+    /// or a heat map per metric for two axes). Replaced whole when complete; a folder
+    /// holding anything but a previous sweep is refused.
+    #[arg(long, value_name = "DIR", default_value = "sweep")]
+    pub out: PathBuf,
+    /// Relative tolerance of the analytic models (default: 1e-10 for model U, 1e-7 for
+    /// model E, the loosest that keep the accuracy targets).
+    #[arg(long, value_name = "TOL")]
+    pub rtol: Option<f64>,
+    /// Wall-clock limit of each run, s: a point that makes the integration crawl is
+    /// recorded as failed, naming the time reached.
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub timeout: f64,
+    #[command(flatten)]
+    pub fixture: FixtureArg,
+}
+
+/// The file name piece of a case or path.
+pub fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
+}
+
+/// Run `spec`, with a progress bar.
+pub fn run_sweep(spec: &SweepSpec, label: &str) -> Result<spinsat_studies::Sweep> {
+    let bar = progress::bar(label);
+    let result = sweep::run(spec, &|done, total| {
+        progress::set(&bar, done as f64 / total as f64)
+    });
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+/// `spinsat sweep`: validate every point, run them in parallel, write the folder.
+pub fn sweep_cmd(args: SweepArgs) -> Result<()> {
+    let fixture = fixture(&args.fixture)?;
+    let axes = args
+        .params
+        .iter()
+        .map(|p| Axis::parse(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let nominal = axes
+        .iter()
+        .map(|a| fixture.number(&a.path))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| anyhow::anyhow!("--param {e}"))?;
+    spinsat::pipeline::check_output_dir(&args.out, out::SWEEP_MARKER, "a sweep", "--out")?;
+    let spec = SweepSpec {
+        fixture,
+        case: args.case.clone(),
+        axes,
+        engine: engine(args.model, args.rtol, args.timeout)?,
+        extra: vec![("nominal".into(), nominal)],
+    };
+    let start = std::time::Instant::now();
+    let result = run_sweep(&spec, "sweep")?;
+    for w in result.warnings.iter().take(3) {
+        eprintln!("warning: {w}");
+    }
+    let title = format!("{}, {}", result.case, result.model);
+    let view = result.view(&title, &format!("sweep-{}", slug(&result.case)));
+    let figures = spinsat_report::sweep_section::sweep_figures(&view)?;
+    let body = spinsat_report::sweep_section::sweep_markdown(&view, &figures);
+    let md = format!(
+        "# Sweep of `{}`\n\nFixture: {}. Table: sweep.csv (the nominal fixture is its last row).\n\n{body}",
+        result.case, spec.fixture.label
+    );
+    let mut files = vec![
+        ReportFile {
+            path: "sweep.csv".into(),
+            bytes: result.to_csv(),
+        },
+        ReportFile {
+            path: "sweep.md".into(),
+            bytes: md.clone().into_bytes(),
+        },
+        ReportFile {
+            path: out::SWEEP_MARKER.into(),
+            bytes: b"This folder is a spinsat sweep: `spinsat sweep --out` replaces it whole.\n"
+                .to_vec(),
+        },
+    ];
+    files.extend(figures);
+    out::replace_folder(&args.out, &files)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    for line in md.lines().filter(|l| l.starts_with("* ")) {
+        println!("{line}");
+    }
+    let failed = result.points.iter().filter(|p| p.outcome.is_err()).count();
+    eprintln!(
+        "wrote {} ({} points, {failed} failed) in {:.1} s",
+        Path::new(&args.out).join("sweep.md").display(),
+        result.points.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
