@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 mod compare_cmd;
 mod golden_cmd;
+mod montecarlo_cmd;
 mod progress;
 mod studies_cmd;
 
@@ -69,6 +70,17 @@ enum Command {
     /// figures: each metric against the field, or a heat map per metric for two fields.
     /// A point whose run fails is recorded with its error (exit status 0).
     Sweep(studies_cmd::SweepArgs),
+    /// Monte Carlo dispersion of one case: N runs drawing the fixture's [[dispersion]]
+    /// fields (normal with σ and an optional clip, or uniform; per IPS for `ips[*].…`),
+    /// run i's draws depending only on (seed, i). Writes DIR/runs.parquet — one row per
+    /// run: index, seed, the values applied, the metrics, status, error (a run that fails
+    /// is recorded, never dropped) — and its statistics (stats.json, stats.md: P50, P95,
+    /// P99, P99.73, max per metric with the confidence that the max bounds each, figures:
+    /// histogram and empirical CDF). Sharded for array jobs (--shard I/K, or Slurm,
+    /// Kubernetes Indexed Jobs, AWS Batch from their environment): each shard writes its
+    /// own file, `montecarlo merge` joins them. `--run I` runs one run again alone with
+    /// its trajectory.
+    Montecarlo(montecarlo_cmd::MontecarloArgs),
 }
 
 #[derive(clap::Args)]
@@ -507,6 +519,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run(args).map(|()| true),
         Command::Report(args) => report(args).map(|()| true),
         Command::Sweep(args) => studies_cmd::sweep_cmd(args).map(|()| true),
+        Command::Montecarlo(args) => montecarlo_cmd::montecarlo_cmd(args).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

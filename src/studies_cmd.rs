@@ -195,3 +195,45 @@ pub fn sweep_cmd(args: SweepArgs) -> Result<()> {
     );
     Ok(())
 }
+
+/// The model and settings of an analytic engine for a case of `kind`.
+pub fn analytic(
+    e: &Engine,
+    kind: spinsat_scenario::ModelKind,
+) -> (spinsat_newton_euler::Model, spinsat_newton_euler::Settings) {
+    match e {
+        Engine::Analytic {
+            model,
+            settings,
+            budget,
+        } => {
+            let mut s = settings.unwrap_or_else(|| spinsat_studies::target_settings(kind));
+            if let Some(b) = budget {
+                s.budget = *b;
+            }
+            (*model, s)
+        }
+        Engine::Reference(_) => unreachable!("only called for analytic engines"),
+    }
+}
+
+/// The per-run metrics as a table: metric, value, unit.
+pub fn summary_table(m: &spinsat_studies::RunMetrics) -> String {
+    let mut out = String::new();
+    for (d, v) in spinsat_studies::METRICS.iter().zip(m.values()) {
+        let v = v.map_or("—".to_string(), |x| format!("{x:.6e}"));
+        out += &format!("{:<32} {:>14} {}\n", d.key, v, d.unit);
+    }
+    out
+}
+
+/// The per-run metrics as JSON (keys as the table columns; a duration that never settles
+/// is null).
+pub fn summary_json(m: &spinsat_studies::RunMetrics) -> String {
+    let map: serde_json::Map<String, serde_json::Value> = spinsat_studies::METRICS
+        .iter()
+        .zip(m.values())
+        .map(|(d, v)| (d.key.to_string(), serde_json::json!(v)))
+        .collect();
+    serde_json::to_string_pretty(&serde_json::Value::Object(map)).expect("numbers serialize")
+}

@@ -32,6 +32,7 @@ mod claims;
 pub mod figures;
 pub mod heatmap;
 mod markdown;
+pub mod montecarlo_section;
 mod scenario_table;
 mod summary;
 pub mod sweep_section;

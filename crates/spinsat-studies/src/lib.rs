@@ -17,12 +17,18 @@
 //! renders the figures.
 #![warn(missing_docs)]
 
+pub mod dispersion;
 pub mod fixture;
 pub mod grid;
+pub mod merge;
 pub mod metrics;
+pub mod montecarlo;
 pub mod out;
 pub mod run;
+pub mod shard;
+pub mod stats;
 pub mod sweep;
+pub mod table;
 
 pub use fixture::{Fixture, PathError};
 pub use grid::{Axis, AxisError};
