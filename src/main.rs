@@ -81,6 +81,11 @@ enum Command {
     /// own file, `montecarlo merge` joins them. `--run I` runs one run again alone with
     /// its trajectory.
     Montecarlo(montecarlo_cmd::MontecarloArgs),
+    /// Print the per-run metrics of a trajectory CSV — the numbers sweeps and Monte Carlo
+    /// record: peak ‖F_d‖ and ‖M_d‖, the impulses (B0, the paper's figure, and in N),
+    /// the deployment duration, the final spin rate, the residual nutation and the
+    /// audit's ΔH — as a table or JSON. The case is the one the file fits, or --case.
+    Summary(studies_cmd::SummaryArgs),
 }
 
 #[derive(clap::Args)]
@@ -152,6 +157,39 @@ enum ScenarioCommand {
     /// Print the validated scenario with its derived quantities: inertias, I_h, total
     /// mass, composite inertia stowed and deployed for U and E, and the spin-axis ratio.
     Show(FixtureArg),
+    /// Write the embedded fixture (fixtures/paper.toml, with its comments) as a template
+    /// to edit, to stdout or to FILE; then use it with `--fixture FILE`.
+    Dump(DumpArgs),
+}
+
+#[derive(clap::Args)]
+struct DumpArgs {
+    /// Write to this file instead of stdout (refused if it exists, unless --force).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Replace FILE if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+fn dump(args: DumpArgs) -> Result<()> {
+    let text = spinsat_scenario::PAPER_FIXTURE_TOML;
+    match args.out {
+        None => print!("{text}"),
+        Some(p) => {
+            if p.exists() && !args.force {
+                anyhow::bail!("{} exists: give --force to replace it", p.display());
+            }
+            spinsat_scenario::io::write_atomic(&p, text.as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?;
+            eprintln!(
+                "wrote {}: edit it, then run with --fixture {}",
+                p.display(),
+                p.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -211,6 +249,12 @@ struct RunArgs {
     /// defaults.
     #[arg(long, value_name = "S")]
     ref_dt: Option<f64>,
+    /// Also print the run's metrics (as `spinsat summary` does) on stdout.
+    #[arg(long)]
+    summary: bool,
+    /// Format of --summary.
+    #[arg(long, value_enum, default_value = "table", requires = "summary")]
+    format: studies_cmd::SummaryFormat,
     #[command(flatten)]
     fixture: FixtureArg,
 }
@@ -270,6 +314,9 @@ fn run(args: RunArgs) -> Result<()> {
     spinsat::preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
+    let mut acc = args
+        .summary
+        .then(|| spinsat_studies::Accumulator::new(&scenario, case));
     // The rows are formatted and written on a second thread while the integrator runs
     // (for model U, formatting the CSV is as much work as integrating it); the file
     // appears only when both are done and well.
@@ -290,6 +337,9 @@ fn run(args: RunArgs) -> Result<()> {
             model,
             &settings,
             &mut |rows| {
+                if let Some(acc) = acc.as_mut() {
+                    acc.push(rows);
+                }
                 let _ = tx.send(rows.to_vec());
             },
         );
@@ -312,6 +362,9 @@ fn run(args: RunArgs) -> Result<()> {
         stats.events,
         stats.max_quaternion_drift
     );
+    if let Some(acc) = acc {
+        studies_cmd::print_summary(&acc.finish()?, args.format);
+    }
     Ok(())
 }
 
@@ -353,6 +406,10 @@ fn run_reference(
     bar.finish_and_clear();
     traj.write_csv(&args.csv)
         .with_context(|| format!("writing {}", args.csv.display()))?;
+    if args.summary {
+        let m = spinsat_studies::metrics::of_samples(scenario, case, &traj.samples)?;
+        studies_cmd::print_summary(&m, args.format);
+    }
     eprintln!(
         "{} reference: {} rows to {} in {:.1} s",
         case.name,
@@ -513,6 +570,8 @@ fn main() -> ExitCode {
                 eprintln!("some models differ from their goldens or fail their verdict");
             }
         }),
+        Command::Scenario(ScenarioCommand::Dump(a)) => dump(a).map(|()| true),
+        Command::Summary(args) => studies_cmd::summary_cmd(args).map(|()| true),
         Command::Scenario(ScenarioCommand::Show(f)) => load(&f)
             .map(|s| print!("{}", spinsat::show::render(&s)))
             .map(|()| true),

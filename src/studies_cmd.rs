@@ -237,3 +237,53 @@ pub fn summary_json(m: &spinsat_studies::RunMetrics) -> String {
         .collect();
     serde_json::to_string_pretty(&serde_json::Value::Object(map)).expect("numbers serialize")
 }
+
+/// How `spinsat summary` prints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SummaryFormat {
+    /// One line per metric: key, value, unit.
+    Table,
+    /// A JSON object keyed by the metric (a duration that never settles is null).
+    Json,
+}
+
+/// `spinsat summary`.
+#[derive(clap::Args)]
+pub struct SummaryArgs {
+    /// Trajectory CSV (docs/format.md) of a run of a case of the fixture.
+    pub csv: PathBuf,
+    /// Case the file belongs to (default: the one case it fits).
+    #[arg(long, value_name = "NAME")]
+    pub case: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: SummaryFormat,
+    #[command(flatten)]
+    pub fixture: FixtureArg,
+}
+
+/// Print `m` in `format`.
+pub fn print_summary(m: &spinsat_studies::RunMetrics, format: SummaryFormat) {
+    match format {
+        SummaryFormat::Table => print!("{}", summary_table(m)),
+        SummaryFormat::Json => println!("{}", summary_json(m)),
+    }
+}
+
+/// `spinsat summary CSV`: the per-run metrics of a trajectory file.
+pub fn summary_cmd(args: SummaryArgs) -> Result<()> {
+    let scenario = crate::load(&args.fixture)?;
+    let traj = spinsat_scenario::Trajectory::read_csv(&args.csv)
+        .with_context(|| format!("reading {}", args.csv.display()))?;
+    let name = args.csv.display().to_string();
+    let case = match &args.case {
+        Some(c) => scenario.case(c)?,
+        None => {
+            spinsat_compare::infer_case(&scenario, &[spinsat_compare::Subject::new(&name, &traj)])?
+        }
+    };
+    let m = spinsat_studies::metrics::of_samples(&scenario, case, &traj.samples)
+        .with_context(|| format!("{name}, case `{}`", case.name))?;
+    print_summary(&m, args.format);
+    Ok(())
+}

@@ -212,7 +212,7 @@ impl<W: Write + Send> TableWriter<W> {
             ));
         }
         self.last_run = Some(row.run);
-        let boundary = (row.run + 1) % BATCH == 0;
+        let boundary = (row.run + 1).is_multiple_of(BATCH);
         self.buf.push(row);
         if boundary {
             self.flush()?;
@@ -438,7 +438,10 @@ mod tests {
         RunRow {
             run,
             seed: 42,
-            applied: vec![Some(run as f64 * 0.1), (run % 5 != 0).then_some(-1.5)],
+            applied: vec![
+                Some(run as f64 * 0.1),
+                (!run.is_multiple_of(5)).then_some(-1.5),
+            ],
             metrics: (0..METRICS.len())
                 .map(|j| (ok && j != 6).then(|| run as f64 + j as f64 / 7.0))
                 .collect(),
