@@ -266,6 +266,14 @@ struct ReportArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "reports")]
     out: PathBuf,
+    /// Add section 7: the release interval of the first U and E case swept (U 0–0.5 s,
+    /// E 0–0.2 s, 51 points) against the paper's two choices (a few seconds).
+    #[arg(long)]
+    sweep: bool,
+    /// Add section 8: N Monte Carlo runs of the first U and E case with the fixture's
+    /// dispersions (U about 4 ms, E about 30 ms per run).
+    #[arg(long, value_name = "N")]
+    montecarlo: Option<u64>,
 }
 
 fn load(fixture: &FixtureArg) -> Result<spinsat_scenario::Scenario> {
@@ -449,7 +457,15 @@ fn report(args: ReportArgs) -> Result<()> {
     for b in &bars {
         b.finish_and_clear();
     }
-    let files = spinsat::pipeline::report_files(&s, &results, &convergence, &label)?;
+    let mut files = spinsat::pipeline::report_files(&s, &results, &convergence, &label)?;
+    if args.sweep || args.montecarlo.is_some() {
+        let (md, figures) =
+            studies_cmd::report_sections(&args.fixture, args.sweep, args.montecarlo)?;
+        files[0]
+            .bytes
+            .extend_from_slice(format!("\n{md}").as_bytes());
+        files.extend(figures);
+    }
     spinsat::pipeline::write_report(&args.out, &files)?;
     let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
     eprintln!(

@@ -287,3 +287,84 @@ pub fn summary_cmd(args: SummaryArgs) -> Result<()> {
     print_summary(&m, args.format);
     Ok(())
 }
+
+/// The report's study sections (`report --sweep`, `--montecarlo N`): the release interval
+/// of the first U and E case swept (U 0–0.5 s, E 0–0.2 s, 51 points) against the fixture's
+/// other cases of the same model (the paper's choices), and N Monte Carlo runs of each
+/// with the fixture's dispersions. Returns the markdown to append and the figures.
+pub fn report_sections(
+    arg: &FixtureArg,
+    sweep: bool,
+    montecarlo: Option<u64>,
+) -> Result<(String, Vec<ReportFile>)> {
+    let f = fixture(arg)?;
+    let s = f.scenario(&[])?;
+    let firsts: Vec<&spinsat_scenario::Case> = [
+        spinsat_scenario::ModelKind::Unfold,
+        spinsat_scenario::ModelKind::Expand,
+    ]
+    .iter()
+    .filter_map(|m| s.cases.iter().find(|c| c.model == *m))
+    .collect();
+    let (mut md, mut files) = (String::new(), Vec::new());
+    if sweep {
+        md += "## 7. Design study: the release interval\n\nThe interval between releases swept over its range with every other parameter nominal (coupled model at the accuracy-target tolerances), set against the fixture's cases of the same model — the paper's two choices.\n\n";
+        for c in &firsts {
+            let to = match c.model {
+                spinsat_scenario::ModelKind::Unfold => 0.5,
+                spinsat_scenario::ModelKind::Expand => 0.2,
+            };
+            let path = format!("case[{}].interval_s", c.name);
+            let extra = s
+                .cases
+                .iter()
+                .filter(|d| d.model == c.model)
+                .map(|d| (format!("paper te = {} s", d.interval_s), vec![d.interval_s]))
+                .collect();
+            let spec = SweepSpec {
+                fixture: f.clone(),
+                case: c.name.clone(),
+                axes: vec![Axis::parse(&format!("{path}=0:{to}:51"))?],
+                engine: Engine::analytic(spinsat_newton_euler::Model::Coupled),
+                extra,
+            };
+            let result = run_sweep(&spec, &format!("sweep {}", c.name))?;
+            let view = result.view(
+                &format!("{}, coupled", c.name),
+                &format!("sweep-{}", slug(&c.name)),
+            );
+            let figs = spinsat_report::sweep_section::sweep_figures(&view)?;
+            md += &spinsat_report::sweep_section::sweep_markdown(&view, &figs);
+            files.extend(figs);
+        }
+    }
+    if let Some(n) = montecarlo {
+        md += &format!(
+            "## 8. Monte Carlo dispersion\n\n{n} runs of the first U and E case with the fixture's `[[dispersion]]` set (coupled model at the accuracy-target tolerances, seed 1). The table and the figures are those `spinsat montecarlo` writes.\n\n"
+        );
+        for c in &firsts {
+            let study = spinsat_studies::montecarlo::Study::new(
+                &f,
+                &c.name,
+                Engine::analytic(spinsat_newton_euler::Model::Coupled),
+                1,
+                n,
+            )?;
+            let tmp = tempfile::tempdir()?;
+            let bar = progress::bar(&format!("mc {}", c.name));
+            study.write_table(
+                &tmp.path().join(spinsat_studies::merge::TABLE),
+                None,
+                &|d| progress::set(&bar, d as f64 / n.max(1) as f64),
+            )?;
+            bar.finish_and_clear();
+            let stats =
+                spinsat_studies::stats::of_table(&tmp.path().join(spinsat_studies::merge::TABLE))?;
+            let view = spinsat_studies::merge::view(&stats, &format!("mc-{}", slug(&c.name)), None);
+            let figs = spinsat_report::montecarlo_section::mc_figures(&view)?;
+            md += &spinsat_report::montecarlo_section::mc_markdown(&view, &figs);
+            files.extend(figs);
+        }
+    }
+    Ok((md, files))
+}
