@@ -6,4 +6,5 @@ mod cli;
 mod fuzz;
 mod golden;
 mod reference;
+mod studies;
 mod verdict;
