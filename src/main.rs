@@ -9,7 +9,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 mod compare_cmd;
 mod golden_cmd;
+mod montecarlo_cmd;
 mod progress;
+mod studies_cmd;
 
 /// Verification harness for the dynamics of a spinning satellite deploying inflatable
 /// protective structures (Shang et al., Aerospace 10 (2023) 971): analytic Newton–Euler
@@ -59,6 +61,31 @@ enum Command {
     /// verdict of `compare`). Exit status 0 all pass, 1 any differs or fails, 2 an error
     /// (missing goldens…).
     Check(CheckArgs),
+    /// Sweep one or two fixture fields over a grid and record, per point, the metrics
+    /// studies use: peak ‖F_d‖ and ‖M_d‖, both impulses, the deployment duration, the
+    /// final spin rate, the residual nutation (satellite x axis against H at the end) and
+    /// the audit's ΔH. Every point is validated like a fixture before any runs (a bad path,
+    /// range or resulting fixture is an error naming it); the points run in parallel. Writes
+    /// DIR/sweep.csv, DIR/sweep.md (the smallest peaks, against the nominal fixture) and
+    /// figures: each metric against the field, or a heat map per metric for two fields.
+    /// A point whose run fails is recorded with its error (exit status 0).
+    Sweep(studies_cmd::SweepArgs),
+    /// Monte Carlo dispersion of one case: N runs drawing the fixture's [[dispersion]]
+    /// fields (normal with σ and an optional clip, or uniform; per IPS for `ips[*].…`),
+    /// run i's draws depending only on (seed, i). Writes DIR/runs.parquet — one row per
+    /// run: index, seed, the values applied, the metrics, status, error (a run that fails
+    /// is recorded, never dropped) — and its statistics (stats.json, stats.md: P50, P95,
+    /// P99, P99.73, max per metric with the confidence that the max bounds each, figures:
+    /// histogram and empirical CDF). Sharded for array jobs (--shard I/K, or Slurm,
+    /// Kubernetes Indexed Jobs, AWS Batch from their environment): each shard writes its
+    /// own file, `montecarlo merge` joins them. `--run I` runs one run again alone with
+    /// its trajectory.
+    Montecarlo(montecarlo_cmd::MontecarloArgs),
+    /// Print the per-run metrics of a trajectory CSV — the numbers sweeps and Monte Carlo
+    /// record: peak ‖F_d‖ and ‖M_d‖, the impulses (B0, the paper's figure, and in N),
+    /// the deployment duration, the final spin rate, the residual nutation and the
+    /// audit's ΔH — as a table or JSON. The case is the one the file fits, or --case.
+    Summary(studies_cmd::SummaryArgs),
 }
 
 #[derive(clap::Args)]
@@ -130,6 +157,39 @@ enum ScenarioCommand {
     /// Print the validated scenario with its derived quantities: inertias, I_h, total
     /// mass, composite inertia stowed and deployed for U and E, and the spin-axis ratio.
     Show(FixtureArg),
+    /// Write the embedded fixture (fixtures/paper.toml, with its comments) as a template
+    /// to edit, to stdout or to FILE; then use it with `--fixture FILE`.
+    Dump(DumpArgs),
+}
+
+#[derive(clap::Args)]
+struct DumpArgs {
+    /// Write to this file instead of stdout (refused if it exists, unless --force).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Replace FILE if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+fn dump(args: DumpArgs) -> Result<()> {
+    let text = spinsat_scenario::PAPER_FIXTURE_TOML;
+    match args.out {
+        None => print!("{text}"),
+        Some(p) => {
+            if p.exists() && !args.force {
+                anyhow::bail!("{} exists: give --force to replace it", p.display());
+            }
+            spinsat_scenario::io::write_atomic(&p, text.as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?;
+            eprintln!(
+                "wrote {}: edit it, then run with --fixture {}",
+                p.display(),
+                p.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -189,6 +249,12 @@ struct RunArgs {
     /// defaults.
     #[arg(long, value_name = "S")]
     ref_dt: Option<f64>,
+    /// Also print the run's metrics (as `spinsat summary` does) on stdout.
+    #[arg(long)]
+    summary: bool,
+    /// Format of --summary.
+    #[arg(long, value_enum, default_value = "table", requires = "summary")]
+    format: studies_cmd::SummaryFormat,
     #[command(flatten)]
     fixture: FixtureArg,
 }
@@ -200,6 +266,14 @@ struct ReportArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "reports")]
     out: PathBuf,
+    /// Add section 7: the release interval of the first U and E case swept (U 0–0.5 s,
+    /// E 0–0.2 s, 51 points) against the paper's two choices (a few seconds).
+    #[arg(long)]
+    sweep: bool,
+    /// Add section 8: N Monte Carlo runs of the first U and E case with the fixture's
+    /// dispersions (U about 4 ms, E about 30 ms per run).
+    #[arg(long, value_name = "N")]
+    montecarlo: Option<u64>,
 }
 
 fn load(fixture: &FixtureArg) -> Result<spinsat_scenario::Scenario> {
@@ -248,6 +322,9 @@ fn run(args: RunArgs) -> Result<()> {
     spinsat::preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
+    let mut acc = args
+        .summary
+        .then(|| spinsat_studies::Accumulator::new(&scenario, case));
     // The rows are formatted and written on a second thread while the integrator runs
     // (for model U, formatting the CSV is as much work as integrating it); the file
     // appears only when both are done and well.
@@ -268,6 +345,9 @@ fn run(args: RunArgs) -> Result<()> {
             model,
             &settings,
             &mut |rows| {
+                if let Some(acc) = acc.as_mut() {
+                    acc.push(rows);
+                }
                 let _ = tx.send(rows.to_vec());
             },
         );
@@ -290,6 +370,9 @@ fn run(args: RunArgs) -> Result<()> {
         stats.events,
         stats.max_quaternion_drift
     );
+    if let Some(acc) = acc {
+        studies_cmd::print_summary(&acc.finish()?, args.format);
+    }
     Ok(())
 }
 
@@ -331,6 +414,10 @@ fn run_reference(
     bar.finish_and_clear();
     traj.write_csv(&args.csv)
         .with_context(|| format!("writing {}", args.csv.display()))?;
+    if args.summary {
+        let m = spinsat_studies::metrics::of_samples(scenario, case, &traj.samples)?;
+        studies_cmd::print_summary(&m, args.format);
+    }
     eprintln!(
         "{} reference: {} rows to {} in {:.1} s",
         case.name,
@@ -370,7 +457,15 @@ fn report(args: ReportArgs) -> Result<()> {
     for b in &bars {
         b.finish_and_clear();
     }
-    let files = spinsat::pipeline::report_files(&s, &results, &convergence, &label)?;
+    let mut files = spinsat::pipeline::report_files(&s, &results, &convergence, &label)?;
+    if args.sweep || args.montecarlo.is_some() {
+        let (md, figures) =
+            studies_cmd::report_sections(&args.fixture, args.sweep, args.montecarlo)?;
+        files[0]
+            .bytes
+            .extend_from_slice(format!("\n{md}").as_bytes());
+        files.extend(figures);
+    }
     spinsat::pipeline::write_report(&args.out, &files)?;
     let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
     eprintln!(
@@ -491,11 +586,15 @@ fn main() -> ExitCode {
                 eprintln!("some models differ from their goldens or fail their verdict");
             }
         }),
+        Command::Scenario(ScenarioCommand::Dump(a)) => dump(a).map(|()| true),
+        Command::Summary(args) => studies_cmd::summary_cmd(args).map(|()| true),
         Command::Scenario(ScenarioCommand::Show(f)) => load(&f)
             .map(|s| print!("{}", spinsat::show::render(&s)))
             .map(|()| true),
         Command::Run(args) => run(args).map(|()| true),
         Command::Report(args) => report(args).map(|()| true),
+        Command::Sweep(args) => studies_cmd::sweep_cmd(args).map(|()| true),
+        Command::Montecarlo(args) => montecarlo_cmd::montecarlo_cmd(args).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

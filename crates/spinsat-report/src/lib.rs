@@ -30,9 +30,12 @@ mod case_figures;
 mod case_section;
 mod claims;
 pub mod figures;
+pub mod heatmap;
 mod markdown;
+pub mod montecarlo_section;
 mod scenario_table;
 mod summary;
+pub mod sweep_section;
 
 use std::fmt::Write;
 use std::path::PathBuf;
