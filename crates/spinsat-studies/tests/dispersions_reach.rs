@@ -92,7 +92,9 @@ fn hinge_laws(s: &Scenario, case: &Case, tr: &Trajectory) -> Vec<(f64, f64)> {
             let m = case.ips[k].mass_kg;
             let mp = s.unfold_pack_mass_properties(k);
             let j = mp.inertia_kg_m2 * (m / mp.mass_kg);
-            let i_h = j[(0, 0)] + m * s.unfold.com_lever_m.powi(2);
+            // The spring is I_h K per unit angle with I_h of the fixture's pack: a pack of
+            // another mass keeps its hinge spring (docs/physics.md §7).
+            let i_h = mp.inertia_kg_m2[(0, 0)] + mp.mass_kg * s.unfold.com_lever_m.powi(2);
             let mut rows = Vec::new();
             for i in 0..tr.samples.len() {
                 let x = &tr.samples[i];
@@ -340,7 +342,7 @@ fn check(keep: &dyn Fn(&str) -> bool, only: &dyn Fn(&str) -> bool) {
     assert!(missed.is_empty(), "not recovered from any run: {missed:?}");
 }
 
-const MODELS_LATER: [&str; 3] = [
+const PER_IPS: [&str; 3] = [
     "ips[*].mass_kg",
     "ips[*].stiffness_scale",
     "ips[*].damping_scale",
@@ -348,13 +350,11 @@ const MODELS_LATER: [&str; 3] = [
 
 #[test]
 fn every_global_dispersion_and_the_release_jitter_reach_the_model() {
-    check(&|p| !MODELS_LATER.contains(&p), &|_| true);
+    check(&|p| !PER_IPS.contains(&p), &|_| true);
 }
 
-/// The per-IPS mass, spring and damper factors of `[[case.ips]]` reach the model only
-/// once the analytic models honour those entries.
+/// The per-IPS mass, spring and damper factors, written into the case's `[[case.ips]]`.
 #[test]
-#[ignore = "passes once the analytic models honour [[case.ips]] mass_kg, stiffness_scale and damping_scale"]
 fn the_per_ips_mass_spring_and_damper_reach_the_model() {
     check(&|_| true, &|n| {
         n.ends_with(".mass_kg") && n.starts_with("ips") && n != "ips.mass_kg"
