@@ -458,8 +458,11 @@ fn validation_per_ips_case_entries_and_dispersions() {
         let e = with_case(extra).unwrap_err().to_string();
         assert!(e.contains(needle), "{extra}: {e}");
     }
-    let disp =
-        |text: &str| Scenario::from_toml_str(&format!("{PAPER_FIXTURE_TOML}\n{text}"), "mc.toml");
+    // The fixture carries its own dispersion set at the end: judge these entries alone.
+    let bare = &PAPER_FIXTURE_TOML[..PAPER_FIXTURE_TOML
+        .find("[[dispersion]]")
+        .unwrap_or(PAPER_FIXTURE_TOML.len())];
+    let disp = |text: &str| Scenario::from_toml_str(&format!("{bare}\n{text}"), "mc.toml");
     let s = disp(
         "[[dispersion]]\npath = \"ips[*].mass_kg\"\nnormal = { sigma = 0.05, relative = true, clip_sigma = 3.0 }\n[[dispersion]]\npath = \"unfold.stiffness_per_s2\"\nuniform = [90.0, 110.0]",
     )
