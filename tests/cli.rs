@@ -319,7 +319,8 @@ fn cli_check_finds_the_goldens_from_any_directory() {
     assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
     assert_eq!(
         out.lines().filter(|l| l.starts_with("pass ")).count(),
-        16,
+        // Every case by three analytic models and by the reference.
+        4 * spinsat_scenario::Scenario::paper().cases.len(),
         "{out}"
     );
     // A folder without goldens: an error that says how to point at them, nothing written.
@@ -337,7 +338,7 @@ fn cli_golden_writes_the_analytic_goldens_where_it_is_told() {
     let files = std::fs::read_dir(dir.path().join("g/analytic"))
         .unwrap()
         .count();
-    assert_eq!(files, 12);
+    assert_eq!(files, 3 * spinsat_scenario::Scenario::paper().cases.len());
     assert!(!dir.path().join("g/reference").exists());
     let o = spinsat(dir.path(), &["check", "--dir", "g"]);
     assert_eq!(o.status.code(), Some(2), "no reference goldens there");

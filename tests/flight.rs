@@ -2,10 +2,23 @@
 //! of every stage of the coupled model's flights, each cover separation's energy against
 //! ½ μ ΔV², and the asymmetry of a stuck IPS against its closed forms.
 
+use std::collections::BTreeMap;
+
 use nalgebra::{Matrix3, Vector3};
 use spinsat_compare::{asymmetry, audit_flight};
 use spinsat_newton_euler::{Model, Settings, SimError, simulate, simulate_flight};
 use spinsat_scenario::{Case, Scenario};
+
+/// A relative change as a snapshot entry: below `round_off` in size (the analytic bar of
+/// its measure) only its bucket is kept, the digits differ between machines; above, three
+/// significant figures.
+fn rounded(x: f64, round_off: f64) -> String {
+    if x.abs() < round_off {
+        format!("<{round_off:e} (round-off)")
+    } else {
+        format!("{x:.2e}")
+    }
+}
 
 fn shortened(s: &Scenario, name: &str, end_s: f64) -> Case {
     let mut case = s.case(name).unwrap().clone();
@@ -42,6 +55,31 @@ fn flight_audit_of_every_stage_and_separation() {
         for st in &a.stages[..4] {
             assert!(st.energy_change_rel.abs() <= 1e-12, "{what}: {st:?}");
         }
+        // The snapshot: per stage, the drifts bucketed and the energy the dampers took (the
+        // deployment's, the only stage with a damper at work) to three figures.
+        let stages: BTreeMap<String, BTreeMap<&str, String>> = a
+            .stages
+            .iter()
+            .enumerate()
+            .map(|(i, st)| {
+                (
+                    format!("{i} {}", st.name),
+                    BTreeMap::from([
+                        ("momentum_drift_rel", rounded(st.momentum_drift_rel, 1e-11)),
+                        (
+                            "angular_momentum_drift_rel",
+                            rounded(st.angular_momentum_drift_rel, 1e-12),
+                        ),
+                        ("energy_rise_rel", rounded(st.energy_rise_rel, 1e-12)),
+                        ("energy_change_rel", rounded(st.energy_change_rel, 1e-12)),
+                    ]),
+                )
+            })
+            .collect();
+        insta::assert_yaml_snapshot!(
+            format!("flight-audit-{name}-{}-to-{end_s}s", model.as_str()),
+            stages
+        );
         assert_eq!(a.separations.len(), 3);
         for (sep, applied) in a.separations.iter().zip(&run.separations) {
             assert!(sep.rel_error() <= 1e-9, "{what}: {sep:?}");

@@ -85,7 +85,7 @@ fn reference_latch_agrees_at_its_accuracy() {
 /// every stage (covers included) is within its tolerances and each separation adds ½ μ ΔV²
 /// to 1e-6; the nutation angle and the spin rate of the two agree to 1e-5 and 1e-7. (The
 /// reference costs ≈ 0.7 s per simulated second: the full minute is
-/// `cargo run --release --example flight_reference`.)
+/// `cargo run --release --example flight_reference`, measured in its rustdoc.)
 #[test]
 fn reference_flight_agrees_and_conserves() {
     let s = Scenario::paper();

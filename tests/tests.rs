@@ -10,4 +10,5 @@ mod latch;
 mod reference;
 mod reference_flight;
 mod stability;
+mod studies;
 mod verdict;

@@ -60,7 +60,18 @@ fn closed_form_torque_free_axisymmetric_nutation() {
 /// oscillator with α(0) = α0, α̇(0) = 0.
 #[test]
 fn closed_form_damped_hinge_on_fixed_base() {
-    let text = PAPER_FIXTURE_TOML
+    // Without the covers, the off-nominal cases and the flights: they name IPS 2 and 3.
+    let between = |from: &str, to: &str| {
+        let start = PAPER_FIXTURE_TOML.find(from).expect(from);
+        let end = PAPER_FIXTURE_TOML.find(to).expect(to);
+        &PAPER_FIXTURE_TOML[start..end]
+    };
+    let paper_cases = format!(
+        "{}{}",
+        between("", "\n# Covers over the stowed IPS"),
+        between("\n# Working conditions", "\n# Off-nominal deployments")
+    );
+    let text = paper_cases
         .replacen("mass_kg = 150.0", "mass_kg = 1.0e12", 1)
         .replacen(
             "omega0_rad_s = [10.0, 0.03, 0.03]",

@@ -31,9 +31,12 @@ mod case_section;
 mod claims;
 pub mod figures;
 mod flight;
+pub mod heatmap;
 mod markdown;
+pub mod montecarlo_section;
 mod scenario_table;
 mod summary;
+pub mod sweep_section;
 
 use std::fmt::Write;
 use std::path::PathBuf;

@@ -19,6 +19,7 @@
 
 mod error;
 mod flight_trajectory;
+pub mod fmt;
 pub mod io;
 pub mod mass;
 mod scenario;
@@ -29,7 +30,8 @@ pub use flight_trajectory::{FlightTrajectory, cover_name};
 pub use scenario::{
     Case, Cover, Dispersion, ExpandParams, FlightPlan, IpsCase, IpsSet, IpsShape, Law, MAX_END_S,
     MAX_EVENT_ROWS, MAX_IPS, MAX_ROWS, MIN_STEP_S, ModelKind, Override, PAPER_FIXTURE_NAME,
-    PAPER_FIXTURE_TOML, Pose, Satellite, Scenario, UnfoldParams,
+    PAPER_FIXTURE_TOML, Pose, Satellite, Scenario, UnfoldParams, field,
+    paper_fixture_without_dispersions, set_field,
 };
 pub use trajectory::{
     BodyState, Columns, CsvStream, HingeState, Sample, Trajectory, body_name, csv_header,

@@ -460,8 +460,19 @@ fn validation_per_ips_case_entries_and_dispersions() {
         let e = with_case(extra).unwrap_err().to_string();
         assert!(e.contains(needle), "{extra}: {e}");
     }
-    let disp =
-        |text: &str| Scenario::from_toml_str(&format!("{PAPER_FIXTURE_TOML}\n{text}"), "mc.toml");
+    // The fixture carries its own dispersion set at the end: judge these entries alone.
+    let bare = spinsat_scenario::paper_fixture_without_dispersions();
+    let stripped = Scenario::from_toml_str(bare, "bare.toml").unwrap();
+    assert!(stripped.dispersions.is_empty() && !Scenario::paper().dispersions.is_empty());
+    assert_eq!(
+        (stripped.cases, stripped.flights, stripped.covers),
+        (
+            Scenario::paper().cases,
+            Scenario::paper().flights,
+            Scenario::paper().covers
+        )
+    );
+    let disp = |text: &str| Scenario::from_toml_str(&format!("{bare}\n{text}"), "mc.toml");
     let s = disp(
         "[[dispersion]]\npath = \"ips[*].mass_kg\"\nnormal = { sigma = 0.05, relative = true, clip_sigma = 3.0 }\n[[dispersion]]\npath = \"unfold.stiffness_per_s2\"\nuniform = [90.0, 110.0]",
     )

@@ -15,7 +15,7 @@ use crate::error::ScenarioError;
 use crate::mass::{self, MassProperties};
 
 pub use flight::{Cover, FlightPlan};
-pub use overrides::Override;
+pub use overrides::{Override, field, set_field};
 pub use params::{
     Case, Dispersion, ExpandParams, IpsCase, IpsSet, IpsShape, Law, ModelKind, Satellite,
     UnfoldParams,
@@ -30,6 +30,15 @@ pub use validate::{MAX_END_S, MAX_EVENT_ROWS, MAX_IPS, MAX_ROWS, MIN_STEP_S};
 pub const PAPER_FIXTURE_TOML: &str = include_str!("../../../../fixtures/paper.toml");
 /// How the embedded fixture is named in messages.
 pub const PAPER_FIXTURE_NAME: &str = "<embedded fixtures/paper.toml>";
+
+/// The embedded fixture without its Monte Carlo `[[dispersion]]` set, which the file keeps
+/// last: for studies and tests that declare dispersions of their own.
+pub fn paper_fixture_without_dispersions() -> &'static str {
+    PAPER_FIXTURE_TOML
+        .split("\n# Monte Carlo dispersions")
+        .next()
+        .unwrap_or(PAPER_FIXTURE_TOML)
+}
 
 /// A validated scenario. Build it with [`Scenario::paper`], [`Scenario::from_toml_file`]
 /// or [`Scenario::from_toml_str`]; every constructor validates.

@@ -9,6 +9,7 @@ use toml::{Table, Value};
 
 use super::Scenario;
 use crate::error::ScenarioError;
+use crate::fmt::num;
 
 /// One change: a field path and the TOML value to put there.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,6 +56,15 @@ impl Override {
     }
 }
 
+/// A value as a person writes it: numbers by [`num`], the rest as TOML.
+fn shown(v: &Value) -> String {
+    match v {
+        Value::Float(x) => num(*x),
+        Value::Array(a) => format!("[{}]", a.iter().map(shown).collect::<Vec<_>>().join(", ")),
+        other => other.to_string(),
+    }
+}
+
 /// A step of a field path: a key, or an index or case name in brackets.
 #[derive(Clone, Debug, PartialEq)]
 enum Step {
@@ -83,7 +93,36 @@ fn steps(path: &str) -> Option<Vec<Step>> {
     (!out.is_empty()).then_some(out)
 }
 
-fn set(root: &mut Value, path: &str, value: Value) -> Result<(), String> {
+/// The value at a field `path` of a parsed fixture (`unfold.damping_per_s`,
+/// `case[unfold-te0.01].end_s`, `satellite.omega0_rad_s[1]`: keys separated by `.`, array
+/// indices or case names in `[]`), or why there is none, in the words `--set` uses.
+pub fn field<'v>(root: &'v Value, path: &str) -> Result<&'v Value, String> {
+    let steps = steps(path).ok_or("not a field path (keys separated by `.`, indices in `[]`)")?;
+    let mut cur = root;
+    for s in &steps {
+        cur = match (s, cur) {
+            (Step::Key(k), Value::Table(t)) => {
+                t.get(k).ok_or_else(|| format!("no `{k}` in the fixture"))?
+            }
+            (Step::Index(ix), Value::Array(a)) => match ix.parse::<usize>() {
+                Ok(j) => a
+                    .get(j)
+                    .ok_or_else(|| format!("index {j} is beyond the {} entries", a.len()))?,
+                Err(_) => a
+                    .iter()
+                    .find(|v| v.get("name").and_then(Value::as_str) == Some(ix.as_str()))
+                    .ok_or_else(|| format!("no entry named `{ix}`"))?,
+            },
+            (Step::Key(k), _) => return Err(format!("`{k}`: not inside a table")),
+            (Step::Index(ix), _) => return Err(format!("[{ix}]: not an array")),
+        };
+    }
+    Ok(cur)
+}
+
+/// Put `value` at a field `path` of a parsed fixture (the paths of [`field`]; the last key
+/// of a table may be new), or say why it cannot go there.
+pub fn set_field(root: &mut Value, path: &str, value: Value) -> Result<(), String> {
     let steps = steps(path).ok_or("not a field path (keys separated by `.`, indices in `[]`)")?;
     let mut cur = root;
     for (i, s) in steps.iter().enumerate() {
@@ -138,10 +177,12 @@ impl Scenario {
             .map_err(|e: toml::de::Error| super::validate::syntax_error(file, text, &e))?;
         let mut doc = Value::Table(table);
         for o in overrides {
-            set(&mut doc, &o.path, o.value.clone()).map_err(|message| ScenarioError::Field {
-                file: format!("{file} with --set"),
-                path: o.path.clone(),
-                message,
+            set_field(&mut doc, &o.path, o.value.clone()).map_err(|message| {
+                ScenarioError::Field {
+                    file: format!("{file} with --set"),
+                    path: o.path.clone(),
+                    message,
+                }
             })?;
         }
         let changed = toml::to_string(&doc).map_err(|e| ScenarioError::Field {
@@ -153,7 +194,7 @@ impl Scenario {
             "{file} with {}",
             overrides
                 .iter()
-                .map(|o| format!("{}={}", o.path, o.value))
+                .map(|o| format!("{}={}", o.path, shown(&o.value)))
                 .collect::<Vec<_>>()
                 .join(", ")
         );

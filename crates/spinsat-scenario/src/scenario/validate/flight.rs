@@ -14,15 +14,9 @@ impl Validator<'_> {
         let mut out: Vec<Cover> = Vec::new();
         for (j, r) in raw.iter().enumerate() {
             let p = |f: &str| format!("cover[{j}].{f}");
-            if r.index < 1 || r.index > ips.count as i64 {
-                self.fail(
-                    p("index"),
-                    format!(
-                        "{} is not an IPS of this scenario (1 to {})",
-                        r.index, ips.count
-                    ),
-                );
-            } else if let Some(other) = out.iter().position(|c| c.ips as i64 == r.index - 1) {
+            if let Some(k) = self.ips_index(&p("index"), r.index, ips)
+                && let Some(other) = out.iter().position(|c| c.ips == k)
+            {
                 self.fail(
                     p("index"),
                     format!("IPS {} already has a cover (cover[{other}])", r.index),

@@ -1,15 +1,14 @@
 //! Validation of the raw fixture: every rule names the field path and the value.
 
+mod case;
 mod flight;
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use super::raw::{RawBlock, RawCase, RawDispersion, RawIpsCase, RawScenario};
-use super::{
-    Case, Dispersion, ExpandParams, IpsCase, IpsSet, Law, ModelKind, Satellite, Scenario,
-    UnfoldParams,
-};
+use super::raw::{RawBlock, RawScenario};
+use super::{Case, ExpandParams, IpsCase, IpsSet, Satellite, Scenario, UnfoldParams};
 use crate::error::ScenarioError;
+use crate::fmt::num;
 use crate::mass;
 
 pub(super) fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
@@ -27,15 +26,6 @@ pub(super) fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> Scena
         line,
         column,
         message: e.message().trim().to_string(),
-    }
-}
-
-/// A number as a person writes it: plain for ordinary magnitudes, else with an exponent.
-fn num(x: f64) -> String {
-    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
     }
 }
 
@@ -70,6 +60,9 @@ pub const MIN_STEP_S: f64 = 1e-9;
 pub const MAX_ROWS: f64 = 1e9;
 /// Most extra rows after one event.
 pub const MAX_EVENT_ROWS: f64 = 1e6;
+/// Bytes of one CSV row of the default three-IPS fixture (1.4 GB for 10⁶ rows of model U),
+/// for the size named in the refusal.
+const CSV_BYTES_PER_ROW: f64 = 1400.0;
 
 impl Validator<'_> {
     fn fail(&mut self, path: impl Into<String>, message: String) {
@@ -84,21 +77,21 @@ impl Validator<'_> {
 
     fn finite(&mut self, path: &str, x: f64) -> f64 {
         if !x.is_finite() {
-            self.fail(path, format!("must be a finite number, got {x}"));
+            self.fail(path, format!("must be a finite number, got {}", num(x)));
         }
         x
     }
 
     fn positive(&mut self, path: &str, x: f64) -> f64 {
         if self.finite(path, x) <= 0.0 && x.is_finite() {
-            self.fail(path, format!("must be > 0, got {x}"));
+            self.fail(path, format!("must be > 0, got {}", num(x)));
         }
         x
     }
 
     fn non_negative(&mut self, path: &str, x: f64) -> f64 {
         if self.finite(path, x) < 0.0 {
-            self.fail(path, format!("must be ≥ 0, got {x}"));
+            self.fail(path, format!("must be ≥ 0, got {}", num(x)));
         }
         x
     }
@@ -281,8 +274,10 @@ impl Validator<'_> {
             self.fail(
                 "unfold.com_lever_m",
                 format!(
-                    "{com_lever_m} m puts the CoM outside the pack: the hinge is on the pack's edge, so the lever to its CoM must be shorter than the pack's width along it ({pack_width_m} m; a uniform pack has {} m)",
-                    pack_width_m / 2.0
+                    "{} m puts the CoM outside the pack: the hinge is on the pack's edge, so the lever to its CoM must be shorter than the pack's width along it ({} m; a uniform pack has {} m)",
+                    num(com_lever_m),
+                    num(pack_width_m),
+                    num(pack_width_m / 2.0)
                 ),
             );
         }
@@ -292,7 +287,8 @@ impl Validator<'_> {
             self.fail(
                 "unfold.stowed_angle_deg",
                 format!(
-                    "{stowed_angle_deg} is outside (−180, 180]: the hinge angle is measured from the deployed pose, and a turn beyond half a revolution is the same pose as one within it"
+                    "{} is outside (−180, 180]: the hinge angle is measured from the deployed pose, and a turn beyond half a revolution is the same pose as one within it",
+                    num(stowed_angle_deg)
                 ),
             );
         }
@@ -365,7 +361,9 @@ impl Validator<'_> {
                 "expand.stowed_radius_m",
                 format!(
                     "the stowed IPS ({} m) would already stretch the tie (from {} m, {} m long)",
-                    x.stowed_radius_m, x.tie_radius_m, x.tie_length_m
+                    num(x.stowed_radius_m),
+                    num(x.tie_radius_m),
+                    num(x.tie_length_m)
                 ),
             );
         }
@@ -374,7 +372,8 @@ impl Validator<'_> {
                 "expand.tie_radius_m",
                 format!(
                     "{} m is off the satellite (radius {} m): the tie is attached to the satellite's surface or inside it",
-                    x.tie_radius_m, satellite.radius_m
+                    num(x.tie_radius_m),
+                    num(satellite.radius_m)
                 ),
             );
         }
@@ -383,7 +382,8 @@ impl Validator<'_> {
                 "expand.stowed_radius_m",
                 format!(
                     "{} m is inside the satellite (radius {} m): the stowed IPS is folded on its surface",
-                    x.stowed_radius_m, satellite.radius_m
+                    num(x.stowed_radius_m),
+                    num(satellite.radius_m)
                 ),
             );
         }
@@ -392,7 +392,8 @@ impl Validator<'_> {
                 "expand.tie_length_m",
                 format!(
                     "{} m is shorter than the sphere's radius ({} m): the taut tie would pull the inflated sphere into the satellite",
-                    x.tie_length_m, x.sphere_radius_m
+                    num(x.tie_length_m),
+                    num(x.sphere_radius_m)
                 ),
             );
         }
@@ -401,7 +402,8 @@ impl Validator<'_> {
                 "expand.anchor_radius_m",
                 format!(
                     "{} m is not beyond the stowed CoM ({} m): the spring must pull the released IPS outward, or it never deploys",
-                    x.anchor_radius_m, x.stowed_radius_m
+                    num(x.anchor_radius_m),
+                    num(x.stowed_radius_m)
                 ),
             );
         }
@@ -473,282 +475,6 @@ impl Validator<'_> {
             cases,
             covers,
             flights,
-        }
-    }
-
-    /// One `[[case]]` or `[[flight]]` entry at `prefix` (`case[2]`, `flight[0]`): the fields
-    /// they share. `taken` holds the names already used (with their paths); `start_s` is
-    /// when the deployment starts (a flight's `deploy_s`, else 0).
-    fn case(
-        &mut self,
-        prefix: &str,
-        rc: RawCase,
-        ips: &IpsSet,
-        taken: &[(String, String)],
-        start_s: f64,
-    ) -> Case {
-        let p = |f: &str| format!("{prefix}.{f}");
-        if rc.name.trim().is_empty() {
-            self.fail(p("name"), "must not be empty".into());
-        }
-        if let Some((_, other)) = taken.iter().find(|(name, _)| *name == rc.name) {
-            self.fail(
-                p("name"),
-                format!("duplicate case name `{}` (also {other})", rc.name),
-            );
-        }
-        let interval_s = self.non_negative(&p("interval_s"), rc.interval_s);
-        let end_s = self.positive(&p("end_s"), rc.end_s);
-        let per_ips = self.ips_case(&rc.ips, ips, prefix);
-        let last_release = (0..ips.count)
-            .filter(|&k| !per_ips[k].stuck)
-            .map(|k| start_s + k as f64 * interval_s + per_ips[k].release_delay_s)
-            .fold(start_s, f64::max);
-        if end_s.is_finite() && interval_s.is_finite() && end_s <= last_release {
-            self.fail(
-                    p("end_s"),
-                    format!(
-                        "{end_s} s ends before the last release at {last_release} s ({} IPS every {interval_s} s)",
-                        ips.count
-                    ),
-                );
-        }
-        if rc.latch && rc.model != ModelKind::Unfold {
-            self.fail(
-                p("latch"),
-                "a hinge latch is a model-U feature; this case runs model E".into(),
-            );
-        }
-        self.at_most(
-                &p("end_s"),
-                end_s,
-                MAX_END_S,
-                "the frame N is taken as inertial, and at the ≈ 1e-3 rad/s orbit rate it turns by 100 rad in that time",
-            );
-        let output_step_s = self.positive(&p("output_step_s"), rc.output_step_s);
-        self.at_least(
-            &p("output_step_s"),
-            output_step_s,
-            MIN_STEP_S,
-            "time itself is resolved to ≈ 1e-11 s at the longest horizon",
-        );
-        if end_s.is_finite() && output_step_s.is_finite() && output_step_s > 0.0 {
-            let rows = end_s / output_step_s;
-            if rows > MAX_ROWS {
-                self.fail(
-                        p("output_step_s"),
-                        format!(
-                            "{output_step_s} s gives {rows:.3e} rows over {end_s} s, more than {MAX_ROWS:e} (≈ {:.1} TB of CSV)",
-                            rows * 1400.0 / 1e12
-                        ),
-                    );
-            } else if output_step_s > end_s {
-                self.fail(
-                        p("output_step_s"),
-                        format!(
-                            "{output_step_s} s is longer than the horizon end_s = {end_s} s: no row after t = 0"
-                        ),
-                    );
-            }
-        }
-        let event_step_s = rc.event_step_s.map(|x| {
-            let x = self.positive(&p("event_step_s"), x);
-            self.at_least(
-                &p("event_step_s"),
-                x,
-                MIN_STEP_S,
-                "time itself is resolved to ≈ 1e-11 s at the longest horizon",
-            )
-        });
-        let event_window_s = match (rc.event_step_s, rc.event_window_s) {
-            (Some(_), Some(w)) => self.positive(&p("event_window_s"), w),
-            (None, Some(w)) => {
-                self.fail(
-                    p("event_window_s"),
-                    format!("given ({w}) without event_step_s"),
-                );
-                w
-            }
-            (Some(_), None) => {
-                self.fail(
-                    p("event_window_s"),
-                    "missing: event_step_s needs a window".into(),
-                );
-                0.0
-            }
-            (None, None) => 0.0,
-        };
-        if let (Some(step), w) = (event_step_s, event_window_s)
-            && step.is_finite()
-            && w.is_finite()
-            && step > 0.0
-        {
-            if w / step > MAX_EVENT_ROWS {
-                self.fail(
-                        p("event_step_s"),
-                        format!(
-                            "{step} s gives {:.3e} rows in each {w} s window after an event, more than {MAX_EVENT_ROWS:e}",
-                            w / step
-                        ),
-                    );
-            } else if step > w {
-                self.fail(
-                    p("event_step_s"),
-                    format!("{step} s is longer than its window event_window_s = {w} s"),
-                );
-            }
-        }
-        // An output step that does not resolve the case is allowed, with a warning.
-        if interval_s > 0.0 && output_step_s > interval_s {
-            self.warnings.push(format!(
-                    "{}: {}: {output_step_s} s is longer than the release interval {interval_s} s: the releases fall between rows",
-                    self.file,
-                    p("output_step_s")
-                ));
-        } else if output_step_s > 0.0 && end_s / output_step_s < 100.0 {
-            self.warnings.push(format!(
-                    "{}: {}: {output_step_s} s gives only {} rows over the {end_s} s horizon: the deployment is not resolved",
-                    self.file,
-                    p("output_step_s"),
-                    (end_s / output_step_s).floor() as u64 + 1
-                ));
-        }
-        Case {
-            name: rc.name,
-            model: rc.model,
-            interval_s,
-            end_s,
-            output_step_s,
-            event_step_s,
-            event_window_s,
-            latch: rc.latch,
-            ips: per_ips,
-            flight: None,
-        }
-    }
-
-    /// The `[[case.ips]]` entries of case `i`, one per IPS with the fixture's values where
-    /// the case says nothing.
-    fn ips_case(&mut self, raw: &[RawIpsCase], ips: &IpsSet, prefix: &str) -> Vec<IpsCase> {
-        let mut out = vec![IpsCase::nominal(ips.mass_kg); ips.count];
-        let mut seen = vec![false; ips.count];
-        for (j, r) in raw.iter().enumerate() {
-            let p = |f: &str| format!("{prefix}.ips[{j}].{f}");
-            if r.index < 1 || r.index > ips.count as i64 {
-                self.fail(
-                    p("index"),
-                    format!(
-                        "{} is not an IPS of this scenario (1 to {})",
-                        r.index, ips.count
-                    ),
-                );
-                continue;
-            }
-            let k = (r.index - 1) as usize;
-            if seen[k] {
-                self.fail(
-                    p("index"),
-                    format!("IPS {} has two entries in this case", r.index),
-                );
-            }
-            seen[k] = true;
-            let o = &mut out[k];
-            o.stuck = r.stuck;
-            if let Some(d) = r.release_delay_s {
-                o.release_delay_s = self.non_negative(&p("release_delay_s"), d);
-                if r.stuck {
-                    self.fail(
-                        p("release_delay_s"),
-                        "a stuck IPS is never released: a delay means nothing".into(),
-                    );
-                }
-            }
-            if let Some(x) = r.stiffness_scale {
-                o.stiffness_scale = self.non_negative(&p("stiffness_scale"), x);
-            }
-            if let Some(x) = r.damping_scale {
-                o.damping_scale = self.non_negative(&p("damping_scale"), x);
-            }
-            if let Some(m) = r.mass_kg {
-                o.mass_kg = self.positive(&p("mass_kg"), m);
-            }
-        }
-        out
-    }
-
-    /// A `[[dispersion]]` entry: a field path (or a per-IPS field), one law, with its
-    /// parameters in range. (That the path names a numeric field of the fixture is checked
-    /// where the study applies it, by the same validation as a file.)
-    fn dispersion(&mut self, i: usize, d: &RawDispersion) -> Dispersion {
-        let p = |f: &str| format!("dispersion[{i}].{f}");
-        const PER_IPS: [&str; 4] = [
-            "release_delay_s",
-            "stiffness_scale",
-            "damping_scale",
-            "mass_kg",
-        ];
-        if let Some(field) = d.path.strip_prefix("ips[*].") {
-            if !PER_IPS.contains(&field) {
-                self.fail(
-                    p("path"),
-                    format!(
-                        "`{field}` is not a per-IPS field (those are {})",
-                        PER_IPS.join(", ")
-                    ),
-                );
-            }
-        } else if d.path.trim().is_empty() {
-            self.fail(p("path"), "must name a fixture field".into());
-        }
-        let law = match (d.normal.as_ref(), d.uniform) {
-            (Some(n), None) => {
-                let sigma = self.positive(&p("normal.sigma"), n.sigma);
-                let clip_sigma = n
-                    .clip_sigma
-                    .map(|c| self.positive(&p("normal.clip_sigma"), c));
-                Law::Normal {
-                    sigma,
-                    relative: n.relative,
-                    clip_sigma,
-                }
-            }
-            (None, Some([low, high])) => {
-                self.finite(&p("uniform[0]"), low);
-                self.finite(&p("uniform[1]"), high);
-                if low.is_finite() && high.is_finite() && low >= high {
-                    self.fail(
-                        p("uniform"),
-                        format!(
-                            "[{low}, {high}] is empty: the lower bound must be below the upper"
-                        ),
-                    );
-                }
-                Law::Uniform { low, high }
-            }
-            (Some(_), Some(_)) => {
-                self.fail(
-                    p("uniform"),
-                    "give either normal or uniform, not both".into(),
-                );
-                Law::Uniform {
-                    low: 0.0,
-                    high: 1.0,
-                }
-            }
-            (None, None) => {
-                self.fail(
-                    p("normal"),
-                    "missing: give normal = { sigma = … } or uniform = [a, b]".into(),
-                );
-                Law::Uniform {
-                    low: 0.0,
-                    high: 1.0,
-                }
-            }
-        };
-        Dispersion {
-            path: d.path.clone(),
-            law,
         }
     }
 

@@ -1,0 +1,87 @@
+//! `spinsat report`: every model on every case, the reference's convergence study and the
+//! flights run side by side with progress bars, the report rendered and written atomically
+//! (with the study sections on request).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use crate::{FixtureArg, load, progress, studies_cmd};
+
+#[derive(clap::Args)]
+pub(crate) struct ReportArgs {
+    #[command(flatten)]
+    fixture: FixtureArg,
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "reports")]
+    out: PathBuf,
+    /// Add section 10: the release interval of the first U and E case swept (U 0–0.5 s,
+    /// E 0–0.2 s, 51 points) against the paper's two choices (a few seconds).
+    #[arg(long)]
+    sweep: bool,
+    /// Add section 11: N Monte Carlo runs of the first U and E case with the fixture's
+    /// dispersions (U about 4 ms, E about 30 ms per run).
+    #[arg(long, value_name = "N")]
+    montecarlo: Option<u64>,
+}
+
+pub(crate) fn report(args: ReportArgs) -> Result<()> {
+    let s = load(&args.fixture)?;
+    let label = match &args.fixture.fixture {
+        Some(p) => p.display().to_string(),
+        None => "embedded fixtures/paper.toml".to_string(),
+    };
+    // Every case's coupled, paper, free-flight and reference runs (and the pair behind
+    // the reference) are held at once.
+    spinsat::preflight::check_memory(&s, &s.cases, 6.0)?;
+    let start = std::time::Instant::now();
+    let multi = indicatif::MultiProgress::new();
+    let bars: Vec<_> = s
+        .cases
+        .iter()
+        .map(|c| multi.add(progress::bar(&c.name)))
+        .collect();
+    let conv_bar = multi.add(progress::bar("convergence"));
+    let flight_bar = multi.add(progress::bar("flights"));
+    let ((results, convergence), flight) = rayon::join(
+        || {
+            rayon::join(
+                || spinsat::pipeline::run_all(&s, &|i, f| progress::set(&bars[i], f)),
+                || {
+                    let t = spinsat::pipeline::convergence(&s);
+                    conv_bar.finish_and_clear();
+                    t
+                },
+            )
+        },
+        || {
+            let f = spinsat::flight::flight_study(&s);
+            flight_bar.finish_and_clear();
+            f
+        },
+    );
+    let (results, convergence, flight) = (results?, convergence?, flight?);
+    for b in &bars {
+        b.finish_and_clear();
+    }
+    let mut files =
+        spinsat::pipeline::report_files(&s, &results, &convergence, Some(&flight), &label)?;
+    if args.sweep || args.montecarlo.is_some() {
+        let (md, figures) =
+            studies_cmd::report_sections(&args.fixture, args.sweep, args.montecarlo)?;
+        files[0]
+            .bytes
+            .extend_from_slice(format!("\n{md}").as_bytes());
+        files.extend(figures);
+    }
+    spinsat::pipeline::write_report(&args.out, &files)?;
+    let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
+    eprintln!(
+        "wrote {} ({} files, {:.2} MB) in {:.1} s",
+        args.out.join("validation.md").display(),
+        files.len(),
+        bytes as f64 / 1e6,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
