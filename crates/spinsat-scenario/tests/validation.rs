@@ -3,7 +3,7 @@
 //! that names the field path and the offending value — never a panic.
 
 use approx::assert_relative_eq;
-use spinsat_scenario::{ModelKind, PAPER_FIXTURE_TOML, Pose, Scenario, ScenarioError};
+use spinsat_scenario::{ModelKind, Override, PAPER_FIXTURE_TOML, Pose, Scenario, ScenarioError};
 
 #[test]
 fn closed_form_paper_fixture_mass_properties() {
@@ -384,7 +384,6 @@ fn full_psd_blocks_are_accepted() {
 
 #[test]
 fn validation_overrides_set_fields_by_the_paths_errors_use() {
-    use spinsat_scenario::{Override, PAPER_FIXTURE_TOML};
     let set = |list: &[&str]| {
         let o: Vec<Override> = list.iter().map(|t| Override::parse(t).unwrap()).collect();
         Scenario::from_toml_str_with(PAPER_FIXTURE_TOML, "paper.toml", &o)
@@ -496,5 +495,34 @@ fn validation_per_ips_case_entries_and_dispersions() {
     ] {
         let e = disp(text).unwrap_err().to_string();
         assert!(e.contains(needle), "{text}: {e}");
+    }
+}
+
+/// A parsed fixture with changes gives the scenario and the messages of its text with the
+/// same changes: the studies build their scenarios from the parsed table.
+#[test]
+fn validation_of_a_parsed_fixture_equals_that_of_its_text() {
+    let doc = toml::Value::Table(PAPER_FIXTURE_TOML.parse().unwrap());
+    let ok = [
+        Override::parse("unfold.damping_per_s=6.5").unwrap(),
+        Override::parse("case[unfold-te0.01].interval_s=0.05").unwrap(),
+        Override::parse("satellite.omega0_rad_s[1]=0.01").unwrap(),
+    ];
+    let from_text = Scenario::from_toml_str_with(PAPER_FIXTURE_TOML, "paper.toml", &ok).unwrap();
+    let from_doc = Scenario::from_toml_value_with(&doc, "paper.toml", &ok).unwrap();
+    assert_eq!(from_doc, from_text);
+    assert_eq!(
+        Scenario::from_toml_value_with(&doc, "paper.toml", &[]).unwrap(),
+        Scenario::from_toml_str(PAPER_FIXTURE_TOML, "paper.toml").unwrap()
+    );
+    for bad in [
+        "unfold.damping_per_s=-1",
+        "unfold.nope=1",
+        "case[unfold-te0.01].end_s=1e-9",
+    ] {
+        let o = [Override::parse(bad).unwrap()];
+        let t = Scenario::from_toml_str_with(PAPER_FIXTURE_TOML, "paper.toml", &o).unwrap_err();
+        let d = Scenario::from_toml_value_with(&doc, "paper.toml", &o).unwrap_err();
+        assert_eq!(d.to_string(), t.to_string(), "{bad}");
     }
 }

@@ -76,7 +76,7 @@ impl Fixture {
 
     /// The validated scenario with `overrides` applied (in order).
     pub fn scenario(&self, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
-        Scenario::from_toml_str_with(&self.text, &self.label, overrides)
+        Scenario::from_toml_value_with(&self.doc, &self.label, overrides)
     }
 
     /// The number at `path` (an integer reads as a float).

@@ -200,6 +200,10 @@ pub struct Accumulator<'a> {
     /// Model U: the last row with a hinge outside its band, and the row after it.
     last_bad: Option<Angles>,
     after_bad: Option<Angles>,
+    /// Per-row scratch (the bodies' attitudes, the hinge angles), kept to spare the
+    /// allocations of every row.
+    rot: Vec<UnitQuaternion<f64>>,
+    alphas: Vec<f64>,
     ties: Vec<Tie>,
     last_t: f64,
     error: Option<MetricsError>,
@@ -248,6 +252,8 @@ impl<'a> Accumulator<'a> {
             last_sat: None,
             last_bad: None,
             after_bad: None,
+            rot: Vec::new(),
+            alphas: Vec::new(),
             ties,
             last_t: f64::NEG_INFINITY,
             error: None,
@@ -282,7 +288,8 @@ impl<'a> Accumulator<'a> {
         if !(s.t_s > self.last_t && s.t_s.is_finite()) {
             return self.fail(s.t_s, "time does not increase");
         }
-        let mut rot = Vec::with_capacity(n + 1);
+        let mut rot = std::mem::take(&mut self.rot);
+        rot.clear();
         for (b, body) in s.bodies.iter().enumerate() {
             match unit(&body.q) {
                 Some(q) => rot.push(q),
@@ -340,21 +347,31 @@ impl<'a> Accumulator<'a> {
             ModelKind::Unfold => self.hinges(s.t_s, &rot),
             ModelKind::Expand => self.stops(s),
         }
+        self.rot = rot;
         self.last_t = s.t_s;
     }
 
     /// Model U: the hinge angles from the body states, against the 2 % band.
     fn hinges(&mut self, t: f64, rot: &[UnitQuaternion<f64>]) {
         let tol = 0.02 * self.scenario.unfold.stowed_angle_rad.abs();
-        let alphas: Vec<f64> = rot[1..]
-            .iter()
-            .map(|qk| hinge_angle_rad(&relative(&rot[0], qk)))
-            .collect();
-        if alphas.iter().any(|a| a.abs() > tol) {
-            self.last_bad = Some((t, alphas));
+        self.alphas.clear();
+        self.alphas.extend(
+            rot[1..]
+                .iter()
+                .map(|qk| hinge_angle_rad(&relative(&rot[0], qk))),
+        );
+        if self.alphas.iter().any(|a| a.abs() > tol) {
+            // Overwrite the last row out of the band in place (most rows of a deployment).
+            match &mut self.last_bad {
+                Some((lt, a)) => {
+                    *lt = t;
+                    a.clone_from(&self.alphas);
+                }
+                None => self.last_bad = Some((t, self.alphas.clone())),
+            }
             self.after_bad = None;
         } else if self.last_bad.is_some() && self.after_bad.is_none() {
-            self.after_bad = Some((t, alphas));
+            self.after_bad = Some((t, self.alphas.clone()));
         }
     }
 

@@ -8,6 +8,8 @@
 use toml::{Table, Value};
 
 use super::Scenario;
+use super::raw::RawScenario;
+use super::validate::validate;
 use crate::error::ScenarioError;
 use crate::fmt::num;
 
@@ -161,6 +163,30 @@ pub fn set_field(root: &mut Value, path: &str, value: Value) -> Result<(), Strin
     Ok(())
 }
 
+/// Apply `overrides` to `doc` in order; the fixture's name with the changes, for messages
+/// (`file` itself when there are none).
+fn apply(doc: &mut Value, file: &str, overrides: &[Override]) -> Result<String, ScenarioError> {
+    for o in overrides {
+        set_field(doc, &o.path, o.value.clone()).map_err(|message| ScenarioError::Field {
+            file: format!("{file} with --set"),
+            path: o.path.clone(),
+            message,
+        })?;
+    }
+    Ok(if overrides.is_empty() {
+        file.to_string()
+    } else {
+        format!(
+            "{file} with {}",
+            overrides
+                .iter()
+                .map(|o| format!("{}={}", o.path, shown(&o.value)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })
+}
+
 impl Scenario {
     /// Parse `text`, apply `overrides` in order, and validate the result (`file` names it
     /// in messages). A path the fixture does not have is an error naming it.
@@ -176,28 +202,38 @@ impl Scenario {
             .parse()
             .map_err(|e: toml::de::Error| super::validate::syntax_error(file, text, &e))?;
         let mut doc = Value::Table(table);
-        for o in overrides {
-            set_field(&mut doc, &o.path, o.value.clone()).map_err(|message| {
-                ScenarioError::Field {
-                    file: format!("{file} with --set"),
-                    path: o.path.clone(),
-                    message,
-                }
-            })?;
-        }
+        let described = apply(&mut doc, file, overrides)?;
         let changed = toml::to_string(&doc).map_err(|e| ScenarioError::Field {
             file: file.into(),
             path: "--set".into(),
             message: e.to_string(),
         })?;
-        let described = format!(
-            "{file} with {}",
-            overrides
-                .iter()
-                .map(|o| format!("{}={}", o.path, shown(&o.value)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
         Scenario::from_toml_str(&changed, &described)
+    }
+
+    /// The scenario of an already parsed fixture `doc` (the whole file as a TOML table)
+    /// with `overrides` applied in order: the same scenario and the same messages as
+    /// [`Scenario::from_toml_str_with`] on the file's text, without parsing the text again.
+    /// For studies that build thousands of scenarios from one fixture.
+    pub fn from_toml_value_with(
+        doc: &Value,
+        file: &str,
+        overrides: &[Override],
+    ) -> Result<Scenario, ScenarioError> {
+        let mut doc = doc.clone();
+        let described = apply(&mut doc, file, overrides)?;
+        let raw: RawScenario = serde_path_to_error::deserialize(doc).map_err(|e| {
+            let path = e.path().to_string();
+            ScenarioError::Field {
+                file: described.clone(),
+                path: if path.is_empty() || path == "?" {
+                    "(structure)".into()
+                } else {
+                    path
+                },
+                message: e.into_inner().message().trim().to_string(),
+            }
+        })?;
+        validate(raw, &described)
     }
 }
