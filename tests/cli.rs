@@ -366,6 +366,10 @@ fn cli_report_writes_a_deterministic_report_into_out() {
         bytes.push(md);
     }
     assert_eq!(bytes[0], bytes[1], "the same inputs give the same report");
+    // A fixture without off-nominal cases or flights says so instead of empty tables.
+    let md = String::from_utf8_lossy(&bytes[0]);
+    assert!(md.contains("no case with per-IPS changes"), "{md}");
+    assert!(md.contains("no `[[flight]]`"), "{md}");
 }
 
 /// Start `spinsat` on `args` in `dir`, wait until `ready` holds (up to 20 s), send it

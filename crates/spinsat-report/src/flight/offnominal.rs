@@ -87,14 +87,21 @@ pub(super) fn section(
         "A case may change single IPS: stuck (never released), late, another spring, damper or mass (docs/physics.md §7 item 7). The composite of the bodies on board is recomputed at every row from the states (docs/physics.md §12): the distance of its CoM from the satellite's x axis, its products of inertia, the tilt of its principal axis nearest x (the coning of a rigid asymmetric body), the nutation θ between that axis and H, and the spin rate ω0·x̂. The geometry is mirror symmetric about x = 0. Model U's packs stay in that plane, so J_xy = J_xz = 0 and x stays principal whatever is stuck: the asymmetry is in the spin plane, the nutation turns elliptical (θ oscillates) but does not cone. Model E's IPS also move along x, forced by the nutation at first order (docs/physics.md §13), which gives J_xy, J_xz and a principal tilt of their own in every case, nominal or not.\n"
     );
     let mut figures = Vec::new();
+    let mut shown = 0;
     for d in cases
         .iter()
         .filter(|d| d.case.is_off_nominal(scenario.ips.mass_kg))
     {
         let case = d.case;
         let Some(nominal) = twin(scenario, case, cases) else {
+            let _ = writeln!(
+                md,
+                "`{}` changes single IPS, but no case of the fixture is its nominal twin (the same model and interval, every IPS nominal): not compared.\n",
+                case.name
+            );
             continue;
         };
+        shown += 1;
         let off_c = metrics(scenario, case, d.coupled().traj)?;
         let off_r = metrics(scenario, case, d.reference().traj)?;
         let nom = metrics(scenario, nominal.case, nominal.coupled().traj)?;
@@ -181,6 +188,12 @@ pub(super) fn section(
         };
         image(md, &f);
         figures.push(f);
+    }
+    if shown == 0 {
+        let _ = writeln!(
+            md,
+            "This fixture has no case with per-IPS changes (`[[case.ips]]`) beside its nominal twin: nothing to compare.\n"
+        );
     }
     Ok(figures)
 }

@@ -31,6 +31,13 @@ pub(super) fn section(
         "Each `[[flight]]` runs paper §2 as one case (docs/physics.md §11): the stowed flight, the covers separating one after another (each an internal impulse J = μ ΔV at its CoM along e_k), the deployment, and the free flight of the deployed composite to the horizon — the coupled model (model E at rtol 1e-8: its taut stiff ties make the minute of flight the expensive part). The audit counts every body, the covers that left included: P and H about the CoM of them all through every stage, no energy rise inside a stage, and each separation's energy jump against ½ μ ΔV² with μ recomputed from the rest's mass properties at that instant. The rapier reference runs the same flights of model U (held to the coupled model in the gate, `tests/reference_flight.rs`).\n"
     );
     let mut figures = Vec::new();
+    if input.flights.is_empty() {
+        let _ = writeln!(
+            md,
+            "This fixture has no `[[flight]]`: no whole flight, and no growth of the nutation from one.\n"
+        );
+        return Ok(figures);
+    }
     for f in &input.flights {
         let case = f.case;
         let plan = case.flight.as_ref().expect("a flight");
