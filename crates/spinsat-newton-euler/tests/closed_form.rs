@@ -105,7 +105,10 @@ fn closed_form_damped_hinge_on_fixed_base() {
 
 /// ω0 = (10, 0, 0) with every IPS released at once keeps the symmetry: H stays along x
 /// and, once the packs have settled (ζω_n t ≈ 26 at 4 s), the assembly spins at
-/// ω_x = J_x,stowed·10 / J_x,deployed.
+/// ω_x = J_x,stowed·10 / J_x,deployed. The same holds when IPS 2 is released 0.3 s late:
+/// in between the composite is asymmetric, but the packs swing in the plane x = 0, so x
+/// stays principal and H along it, and once the configuration is symmetric again the spin
+/// is the same closed form.
 #[test]
 fn closed_form_final_spin_from_angular_momentum() {
     let text = PAPER_FIXTURE_TOML.replacen(
@@ -117,22 +120,30 @@ fn closed_form_final_spin_from_angular_momentum() {
     let (_, _, j_stowed) = s.composite(ModelKind::Unfold, Pose::Stowed);
     let (_, _, j_deployed) = s.composite(ModelKind::Unfold, Pose::Deployed);
     let expect = j_stowed[(0, 0)] * 10.0 / j_deployed[(0, 0)];
-    let c = case(ModelKind::Unfold, 0.0, 4.0, 0.01);
-    let traj = simulate(&s, &c, Model::Coupled, &Settings::default()).unwrap();
-    let last = traj.samples.last().unwrap();
-    let spin = last.bodies[0].w_rad_s.x;
-    assert!(
-        ((spin - expect) / expect).abs() < 1e-8,
-        "settled spin {spin} rad/s, H_x/J_x,deployed = {expect} rad/s"
-    );
     // ≈ 9.4279 rad/s: the spin drops by 5.7 % (docs/physics.md §9: "several percent").
     assert!((expect - 9.4279).abs() < 1e-4);
-    for h in &last.hinges {
+    for delay in [0.0, 0.3] {
+        let mut c = case(ModelKind::Unfold, 0.0, 4.0, 0.01);
+        c.ips[1].release_delay_s = delay;
+        let traj = simulate(&s, &c, Model::Coupled, &Settings::default()).unwrap();
+        let last = traj.samples.last().unwrap();
+        let spin = last.bodies[0].w_rad_s.x;
         assert!(
-            h.alpha_rad.abs() < 1e-9,
-            "pack not settled: α = {}",
-            h.alpha_rad
+            ((spin - expect) / expect).abs() < 1e-8,
+            "IPS 2 {delay} s late: settled spin {spin} rad/s, H_x/J_x,deployed = {expect} rad/s"
         );
+        for h in &last.hinges {
+            assert!(
+                h.alpha_rad.abs() < 1e-9,
+                "IPS 2 {delay} s late: pack not settled: α = {}",
+                h.alpha_rad
+            );
+        }
+        if delay > 0.0 {
+            // In between, the spin is not the closed form: the test can tell.
+            let mid = traj.samples.iter().find(|r| r.t_s >= 0.3).unwrap();
+            assert!(((mid.bodies[0].w_rad_s.x - expect) / expect).abs() > 1e-3);
+        }
     }
 }
 
