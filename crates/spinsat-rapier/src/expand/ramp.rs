@@ -34,13 +34,42 @@ impl Ramp {
         if eps > 0.5 || d < 3.0 * h {
             return None;
         }
-        let psi = |u: f64| eps.powf((1.0 - u) * (1.0 - u));
-        // Σ h_i = N h − λ h Σ(1 − ψ) = d; the smallest N with λ ≤ 1.
-        let deficit = |n: usize| (0..n).map(|i| 1.0 - psi(i as f64 / n as f64)).sum::<f64>();
-        let mut n = (d / h).ceil() as usize;
-        while (n as f64) * h - h * deficit(n) < d {
-            n += 1;
+        // A ramp of more steps than this is not worth its cost: the tie's decay time is
+        // then 1e5 base steps or more, and the step at the base length is already slow
+        // against it. (Without the bound, a fixture with an extreme stop made this
+        // construction run for hours before the run's budget was ever checked.)
+        const MAX_STEPS: f64 = 1e6;
+        if d / h > MAX_STEPS {
+            return None;
         }
+        let psi = |u: f64| eps.powf((1.0 - u) * (1.0 - u));
+        // Σ h_i = N h − λ h Σ(1 − ψ) = d; the smallest N with λ ≤ 1. n − deficit(n) grows
+        // by ≈ ∫ψ > 0 a step, so the first N is found by doubling, then bisection: O(N log N)
+        // evaluations of ψ, where counting up one by one was O(N²).
+        let deficit = |n: usize| (0..n).map(|i| 1.0 - psi(i as f64 / n as f64)).sum::<f64>();
+        let long_enough = |n: usize| (n as f64) * h - h * deficit(n) >= d;
+        let mut lo = (d / h).ceil() as usize;
+        let n = if long_enough(lo) {
+            lo
+        } else {
+            let mut step = 1;
+            let mut hi = lo + step;
+            while !long_enough(hi) {
+                lo = hi;
+                step *= 2;
+                hi = lo + step;
+            }
+            // long_enough(lo) is false, long_enough(hi) true.
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if long_enough(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            hi
+        };
         let lambda = (n as f64 * h - d) / (h * deficit(n));
         let mut t = start_s;
         let mut ends: Vec<f64> = (0..n)
@@ -66,6 +95,16 @@ impl Ramp {
 #[cfg(test)]
 mod ramp_tests {
     use super::*;
+
+    /// The construction costs O(N log N): a ramp of 1e5 base steps is built at once, and
+    /// one beyond 1e6 is not built at all (it used to take hours, found by the fuzzing).
+    #[test]
+    fn long_ramps_are_built_at_once_or_not_at_all() {
+        let (h, fine) = (Clock::new(1e-5), Clock::new(1e-8));
+        let ramp = Ramp::new(0.0, &h, &fine, 1.0).unwrap();
+        assert!(ramp.ends_s.len() > 100_000 && ramp.end_s >= 1.0);
+        assert!(Ramp::new(0.0, &h, &fine, 1e3).is_none());
+    }
 
     #[test]
     fn ramps_join_the_base_grid_smoothly_with_one_profile() {
