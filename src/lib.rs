@@ -6,6 +6,7 @@
 //! ([`fuzz`]).
 #![warn(missing_docs)]
 
+pub mod cache;
 pub mod flight;
 pub mod fuzz;
 pub mod pipeline;

@@ -23,9 +23,24 @@ pub(crate) struct ReportArgs {
     /// dispersions (U about 4 ms, E about 30 ms per run).
     #[arg(long, value_name = "N")]
     montecarlo: Option<u64>,
+    /// Recompute the reference's own studies (sections 4 and 5) instead of reading them
+    /// from the cache. The cache is `$SPINSAT_CACHE_DIR`, else `$XDG_CACHE_HOME/spinsat`,
+    /// else `~/.cache/spinsat`; an entry is keyed by the fixture as parsed, the studies'
+    /// settings and the binary itself, so any change to the code is a miss. The report is
+    /// the same either way, byte for byte.
+    #[arg(long)]
+    no_cache: bool,
 }
 
 pub(crate) fn report(args: ReportArgs) -> Result<()> {
+    // A folder the report may not replace is refused before any run (and again when the
+    // report is put in place, in case it changed meanwhile).
+    spinsat::pipeline::check_output_dir(
+        &args.out,
+        spinsat::pipeline::REPORT_MARKER,
+        "a report",
+        "--out",
+    )?;
     let s = load(&args.fixture)?;
     let label = match &args.fixture.fixture {
         Some(p) => p.display().to_string(),
@@ -48,7 +63,8 @@ pub(crate) fn report(args: ReportArgs) -> Result<()> {
             rayon::join(
                 || spinsat::pipeline::run_all(&s, &|i, f| progress::set(&bars[i], f)),
                 || {
-                    let t = spinsat::pipeline::convergence(&s);
+                    let dir = (!args.no_cache).then(spinsat::cache::default_dir).flatten();
+                    let t = spinsat::cache::reference_studies(&s, dir.as_deref());
                     conv_bar.finish_and_clear();
                     t
                 },
@@ -60,7 +76,7 @@ pub(crate) fn report(args: ReportArgs) -> Result<()> {
             f
         },
     );
-    let (results, convergence, flight) = (results?, convergence?, flight?);
+    let (results, (convergence, cached), flight) = (results?, convergence?, flight?);
     for b in &bars {
         b.finish_and_clear();
     }
@@ -75,6 +91,19 @@ pub(crate) fn report(args: ReportArgs) -> Result<()> {
         files.extend(figures);
     }
     spinsat::pipeline::write_report(&args.out, &files)?;
+    match cached {
+        spinsat::cache::Outcome::Hit(p) => eprintln!(
+            "sections 4–5 (the reference's own studies) from the cache: {} (--no-cache recomputes them)",
+            p.display()
+        ),
+        spinsat::cache::Outcome::Stored(p) => {
+            eprintln!("sections 4–5 computed and cached in {}", p.display())
+        }
+        spinsat::cache::Outcome::Computed(Some(why)) => {
+            eprintln!("sections 4–5 computed; not cached: {why}")
+        }
+        spinsat::cache::Outcome::Computed(None) => {}
+    }
     let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
     eprintln!(
         "wrote {} ({} files, {:.2} MB) in {:.1} s",

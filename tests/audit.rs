@@ -9,8 +9,7 @@
 use std::collections::BTreeMap;
 
 use spinsat_compare::{Audit, analytic_tolerances, audit};
-use spinsat_newton_euler::{Model, Settings, simulate};
-use spinsat_scenario::Scenario;
+use spinsat_newton_euler::Model;
 
 /// A drift as a snapshot entry: below 1e-12 it is round-off and only its bucket is kept
 /// (the exact digits differ between machines); above, three significant figures.
@@ -40,12 +39,12 @@ fn summary(a: &Audit) -> BTreeMap<&'static str, String> {
 
 #[test]
 fn conservation_audit_of_every_model_and_case() {
-    let s = Scenario::paper();
+    let s = crate::shared::paper();
     for case in &s.cases {
         let mut summaries = BTreeMap::new();
         for model in [Model::Coupled, Model::Paper, Model::FreeFlight] {
-            let traj = simulate(&s, case, model, &Settings::default()).unwrap();
-            let a = audit(&s, case, &traj).unwrap();
+            let traj = crate::shared::analytic(case, model);
+            let a = audit(s, case, traj).unwrap();
             let what = format!("{} {}", case.name, model.as_str());
             match model {
                 Model::Coupled | Model::FreeFlight => {

@@ -3,26 +3,22 @@
 //! to 1e-9 — the refactor check. The reference's own error (~1e-6) is far larger than a
 //! refactor's drift, so this is what catches a change of the physics or the integrator.
 
-use std::path::Path;
-
 use spinsat_compare::golden::{analytic_path, check};
-use spinsat_newton_euler::{Model, Settings, simulate};
-use spinsat_scenario::{Scenario, Trajectory};
+use spinsat_newton_euler::Model;
+use spinsat_scenario::Trajectory;
 
-fn golden_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/golden"))
-}
+use crate::shared::{analytic, golden_dir, paper, reference_golden};
 
 #[test]
 fn golden_analytic_models_reproduce_their_goldens() {
-    let s = Scenario::paper();
+    let s = paper();
     for case in &s.cases {
         for model in [Model::Coupled, Model::Paper, Model::FreeFlight] {
             let path = analytic_path(golden_dir(), case, model.as_str());
             let golden = Trajectory::read_csv(&path)
                 .unwrap_or_else(|e| panic!("{e} (make it with `spinsat golden`)"));
-            let traj = simulate(&s, case, model, &Settings::default()).unwrap();
-            let d = check(&golden, &traj).unwrap();
+            let traj = analytic(case, model);
+            let d = check(&golden, traj).unwrap();
             assert!(
                 d.rows >= 50,
                 "{}: only {} golden rows",
@@ -41,19 +37,18 @@ fn golden_analytic_models_reproduce_their_goldens() {
 /// for model E — on the golden's own rows.
 #[test]
 fn golden_coupled_models_pass_their_verdict_against_the_reference_goldens() {
-    use spinsat_compare::golden::reference_path;
     use spinsat_compare::{Bars, Status, Subject, judge};
-    let s = Scenario::paper();
+    let s = paper();
     for case in &s.cases {
-        let golden = Trajectory::read_csv(reference_path(golden_dir(), case)).unwrap();
-        let ff = simulate(&s, case, Model::FreeFlight, &Settings::default()).unwrap();
-        let coupled = simulate(&s, case, Model::Coupled, &Settings::default()).unwrap();
+        let golden = reference_golden(case);
+        let ff = analytic(case, Model::FreeFlight);
+        let coupled = analytic(case, Model::Coupled);
         let v = judge(
-            &s,
+            s,
             case,
-            &Subject::new("coupled", &coupled),
-            &Subject::new("reference golden", &golden),
-            &ff,
+            &Subject::new("coupled", coupled),
+            &Subject::new("reference golden", golden),
+            ff,
             &Bars::default_for(case.model),
         )
         .unwrap();
@@ -64,5 +59,31 @@ fn golden_coupled_models_pass_their_verdict_against_the_reference_goldens() {
             "{}: a measure was not computed",
             case.name
         );
+    }
+}
+
+/// The published formulation against the same goldens fails its verdict on every case,
+/// by orders of magnitude and not by a hair: its e_ω is an O(1) error (the live reference's
+/// verdict on the paper form is the thorough tier's `reference_paper_form_fails_…`).
+#[test]
+fn golden_paper_form_fails_its_verdict_against_the_reference_goldens() {
+    use spinsat_compare::{Bars, Measure, Subject, judge};
+    let s = paper();
+    for case in &s.cases {
+        let v = judge(
+            s,
+            case,
+            &Subject::new("paper form", analytic(case, Model::Paper)),
+            &Subject::new("reference golden", reference_golden(case)),
+            analytic(case, Model::FreeFlight),
+            &Bars::default_for(case.model),
+        )
+        .unwrap();
+        let failed: Vec<Measure> = v.failures().map(|l| l.measure).collect();
+        println!("{}: paper form fails {failed:?}", case.name);
+        assert!(!v.passed(), "{}", v.render_markdown());
+        let ew = v.value(Measure::EOmega).unwrap();
+        assert!(ew > 0.1, "{}: e_ω NRMSE {ew}", case.name);
+        assert!(failed.contains(&Measure::EOmega), "{}", case.name);
     }
 }

@@ -10,31 +10,53 @@ use std::sync::OnceLock;
 
 use spinsat::pipeline::{self, CaseResult};
 use spinsat_compare::{Bars, Measure, Status, Subject, VerdictTable, judge};
+use spinsat_newton_euler::Model;
 use spinsat_scenario::{ModelKind, Scenario, Trajectory};
 
+use crate::shared::{analytic, paper};
+
+/// Every model on every case of the default fixture, the reference live at its default
+/// settings (a Richardson pair per case, about a second each): made once, shared by the
+/// tests below.
 pub(crate) struct Runs {
     pub(crate) scenario: Scenario,
     results: Vec<CaseResult>,
-    studies: pipeline::ReferenceStudies,
-    /// The flights, the nutation growth and the energy sink (what the report's flight
-    /// sections show), shared with `stability`.
-    pub(crate) flight: spinsat::flight::FlightStudy,
 }
 
 pub(crate) fn runs() -> &'static Runs {
     static RUNS: OnceLock<Runs> = OnceLock::new();
     RUNS.get_or_init(|| {
-        let scenario = Scenario::paper();
-        let results = pipeline::run_all(&scenario, &|_, _| {}).expect("every model runs");
-        let studies = pipeline::convergence(&scenario).expect("the convergence study runs");
-        let flight = spinsat::flight::flight_study(&scenario).expect("the flight study runs");
-        Runs {
-            scenario,
-            results,
-            studies,
-            flight,
-        }
+        use rayon::prelude::*;
+        let scenario = paper().clone();
+        // The analytic runs are the binary's shared ones; the reference is run here.
+        let results = scenario
+            .cases
+            .par_iter()
+            .map(|case| CaseResult {
+                case: case.clone(),
+                coupled: analytic(case, Model::Coupled).clone(),
+                paper: analytic(case, Model::Paper).clone(),
+                free_flight: analytic(case, Model::FreeFlight).clone(),
+                reference: spinsat_rapier::simulate(&scenario, case, &Default::default())
+                    .unwrap_or_else(|e| panic!("reference, {}: {e}", case.name)),
+            })
+            .collect();
+        Runs { scenario, results }
     })
+}
+
+/// The reference's own convergence and accuracy studies (what the report's sections 4 and
+/// 5 print): long by nature, the thorough tier's.
+fn studies() -> &'static pipeline::ReferenceStudies {
+    static STUDIES: OnceLock<pipeline::ReferenceStudies> = OnceLock::new();
+    STUDIES.get_or_init(|| pipeline::convergence(paper()).expect("the convergence study runs"))
+}
+
+/// The flights, the nutation growth and the energy sink (what the report's flight sections
+/// show), shared with `stability`.
+pub(crate) fn flight() -> &'static spinsat::flight::FlightStudy {
+    static FLIGHT: OnceLock<spinsat::flight::FlightStudy> = OnceLock::new();
+    FLIGHT.get_or_init(|| spinsat::flight::flight_study(paper()).expect("the flight study runs"))
 }
 
 fn verdict(c: &CaseResult, model: &Trajectory, name: &str) -> VerdictTable {
@@ -135,8 +157,9 @@ fn reference_verdict_holds_in_both_directions_of_density() {
 /// model E every pulse found, onsets within 0.2 µs, impulses and peaks within 1e-4, F_d and
 /// M_d outside the pulses within 1e-4; for model U the loads within 1e-5.
 #[test]
+#[ignore = "thorough tier: the reference against a finer one (section 5 of the report)"]
 fn reference_default_accuracy_against_a_finer_reference() {
-    for a in &runs().studies.accuracy {
+    for a in &studies().accuracy {
         println!("{a:?}");
         assert!(a.e_omega_nrmse <= 1e-5, "{}: {a:?}", a.case);
         match a.model {
@@ -158,8 +181,9 @@ fn reference_default_accuracy_against_a_finer_reference() {
 }
 
 #[test]
+#[ignore = "thorough tier: the reference's own convergence study (section 4 of the report)"]
 fn reference_converges_at_first_order() {
-    for t in &runs().studies.convergence {
+    for t in &studies().convergence {
         let orders: Vec<f64> = t.rows.iter().filter_map(|r| r.order).collect();
         println!("{}: orders {orders:?}", t.case);
         assert!(!orders.is_empty());
@@ -173,13 +197,14 @@ fn reference_converges_at_first_order() {
 /// comparison or the report makes it stale. Regenerate with `cargo run --release --
 /// report`.
 #[test]
+#[ignore = "thorough tier: the whole report regenerated and held to reports/"]
 fn report_in_the_repository_is_fresh() {
     let r = runs();
     let files = pipeline::report_files(
         &r.scenario,
         &r.results,
-        &r.studies,
-        Some(&r.flight),
+        studies(),
+        Some(flight()),
         "embedded fixtures/paper.toml",
     )
     .unwrap();

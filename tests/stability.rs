@@ -8,7 +8,7 @@ use spinsat_compare::{Law, asymmetry, audit, deployed_spinner, log_slope};
 use spinsat_scenario::ModelKind;
 
 fn study() -> &'static FlightStudy {
-    &crate::reference::runs().flight
+    crate::reference::flight()
 }
 
 /// Model U: the hinge swings in the mirror plane, so at linear order the nutation cannot

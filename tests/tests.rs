@@ -9,6 +9,7 @@ mod golden;
 mod latch;
 mod reference;
 mod reference_flight;
+mod shared;
 mod stability;
 mod studies;
 mod verdict;

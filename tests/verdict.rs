@@ -8,23 +8,27 @@
 
 use std::path::Path;
 
-use spinsat_compare::golden::{decimate, decimation, reference_path};
+use spinsat_compare::golden::{decimate, decimation};
 use spinsat_compare::{
     Bars, CompareError, Measure, Status, Subject, VerdictTable, infer_case, judge,
 };
 use spinsat_newton_euler::{Model, Settings, simulate};
 use spinsat_scenario::{Case, Columns, ModelKind, Scenario, Trajectory};
 
-fn golden_dir() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/golden"))
-}
+use crate::shared;
 
+/// `model` on `case` at the default settings: the binary's shared run when the scenario is
+/// the default fixture, else a run of its own.
 fn run(s: &Scenario, case: &Case, model: Model) -> Trajectory {
-    simulate(s, case, model, &Settings::default()).unwrap()
+    if s == shared::paper() && s.cases.contains(case) {
+        shared::analytic(case, model).clone()
+    } else {
+        simulate(s, case, model, &Settings::default()).unwrap()
+    }
 }
 
 fn reference_golden(case: &Case) -> Trajectory {
-    Trajectory::read_csv(reference_path(golden_dir(), case)).unwrap()
+    shared::reference_golden(case).clone()
 }
 
 fn judge_against_golden(

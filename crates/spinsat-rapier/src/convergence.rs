@@ -26,7 +26,7 @@ use crate::simulate::{end_of, free_flight_run, output_times};
 use crate::{ReferenceError, ReferenceSettings, expand, richardson, unfold};
 
 /// Errors of one trajectory against the reference.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Errors {
     /// RMS‖ω0 − ω0,ref‖ / RMS‖ω0,ref − ω0,ff‖ (the e_ω NRMSE).
     pub e_omega_nrmse: f64,
@@ -47,7 +47,7 @@ pub struct Errors {
 }
 
 /// One plain run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ConvergenceRow {
     /// Step, s (model E: the base step; stop pulses use dt/pulse_refinement).
     pub dt_s: f64,
@@ -63,7 +63,7 @@ pub struct ConvergenceRow {
 }
 
 /// One Richardson pair (coarse, fine).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RichardsonRow {
     /// Coarse step, s.
     pub coarse_dt_s: f64,
@@ -74,7 +74,7 @@ pub struct RichardsonRow {
 }
 
 /// Result of [`convergence_study`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ConvergenceTable {
     /// Case name.
     pub case: String,

@@ -17,7 +17,7 @@ use crate::simulate::{check_case, free_flight_run, simulate_on};
 use crate::{ReferenceError, ReferenceSettings};
 
 /// The error of a reference against a finer one ([`reference_accuracy`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReferenceAccuracy {
     /// Case name.
     pub case: String,

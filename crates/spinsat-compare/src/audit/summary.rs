@@ -8,7 +8,7 @@ pub const DECADE_FLOOR: f64 = 1e-12;
 
 /// A dimensionless figure for snapshots: `value` with 3 significant figures, and
 /// `decade`: `"0"`, `"<1e-12"` (below [`DECADE_FLOOR`]), `"1e-7"` for [1e-7, 1e-6), or
-/// `"inf"`/`"NaN"`. Snapshot `decade`; redact `value` if it is round-off.
+/// `"inf"`/`"NaN"`. Snapshot `decade`; blank `value` out if it is round-off.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Figure {
     /// `{:.2e}` of the figure.

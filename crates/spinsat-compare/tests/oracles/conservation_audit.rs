@@ -248,7 +248,18 @@ fn audit_summary_snapshot_is_machine_stable() {
         &spin_of(ModelKind::Unfold),
     )
     .unwrap();
-    insta::assert_yaml_snapshot!("rigid_spin_unfold_summary", a.summary(), {
-        ".**.value" => "[round-off]"
-    });
+    // Every figure of a rigid spin is round-off: its decade is snapshotted, its value
+    // (machine-dependent) is not.
+    let mut summary = a.summary();
+    for f in [
+        &mut summary.momentum_drift_rel,
+        &mut summary.angular_momentum_drift_rel,
+        &mut summary.energy_rise_rel,
+        &mut summary.energy_drift_rel,
+        &mut summary.quaternion_norm_error,
+        &mut summary.spring_energy_mismatch_rel,
+    ] {
+        f.value = "[round-off]".into();
+    }
+    insta::assert_yaml_snapshot!("rigid_spin_unfold_summary", summary);
 }

@@ -6,7 +6,7 @@ use serde::Deserialize;
 use crate::mass::MassProperties;
 
 /// Which of the paper's two deployment models a working condition uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ModelKind {
     /// Model U: spring-hinge unfolding (paper §3.1).

@@ -5,7 +5,7 @@
 //! asymmetric, as during sequential release). Energy (kinetic + hinge springs) never rises:
 //! the hinges are damped and rapier's implicit spring only adds damping.
 
-mod common;
+use crate::common;
 
 use nalgebra::UnitQuaternion;
 use spinsat_rapier::{ReferenceSettings, simulate};

@@ -5,7 +5,7 @@
 //! Momentum and energy are recomputed here from the body states and the scenario's mass
 //! properties, not taken from the model.
 
-mod common;
+use crate::common;
 
 use spinsat_newton_euler::{Model, Settings, simulate, simulate_with_stats};
 use spinsat_scenario::{PAPER_FIXTURE_TOML, Scenario, Trajectory};

@@ -9,7 +9,7 @@
 //! delivered trajectory itself: its row at every tightening and the tension recomputed
 //! from its states at every row of the pulse.
 
-mod common;
+use crate::common;
 
 use nalgebra::UnitQuaternion;
 use spinsat_rapier::{ReferenceSettings, simulate_detailed};

@@ -4,7 +4,7 @@
 //! decade and the extrapolations R(1e-3, 1e-4), R(1e-4, 1e-5) errors falling ~100×, all
 //! measured against R(1e-5, 1e-6).
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::convergence_study;
 use spinsat_scenario::Scenario;

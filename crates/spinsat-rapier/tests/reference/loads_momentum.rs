@@ -7,7 +7,7 @@
 //! |Ḟ|·h — plus the momentum difference's own O(h) (a difference quotient of the satellite's
 //! velocity, centripetal terms of the composite included).
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::{ReferenceSettings, simulate_detailed};
 use spinsat_scenario::Scenario;

@@ -5,7 +5,7 @@
 //! H0 = J_stowed·ω0 of the initial state. Spinning up 6 kg outward lowers the spin from
 //! 10 rad/s by several percent.
 
-mod common;
+use crate::common;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use spinsat_rapier::{ReferenceSettings, simulate};

@@ -6,7 +6,7 @@
 //! O(h) oscillation inside the stop pulses. Momenta are recomputed with
 //! `spinsat_scenario`'s closed-form mass properties.
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::{ReferenceSettings, simulate};
 use spinsat_scenario::{ModelKind, Scenario};

@@ -2,8 +2,6 @@
 //! (free flight of the stowed composite), the damped hinge oscillator on a base too heavy
 //! to move, and the final spin from angular-momentum conservation.
 
-mod common;
-
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::Vector3;

@@ -4,7 +4,7 @@
 //! ω_d = ω√(1 − ζ²), for t after each release. Both joint formulations converge to it at
 //! first order; the default Richardson reference matches it to ~1e-6 rad.
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::{JointKind, ReferenceSettings, simulate};
 use spinsat_scenario::{Case, Scenario};

@@ -5,7 +5,7 @@
 //! axisymmetric closed form ω_x = Ω, ω_y + iω_z = (ω_y0 + iω_z0)·e^{iλt},
 //! λ = Ω(J_x − J_t)/J_t — both to first order in the step.
 
-mod common;
+use crate::common;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use spinsat_rapier::{ReferenceSettings, free_flight};

@@ -2,7 +2,7 @@
 //! field; a model-E step beyond the explicit stop's stability limit is refused up front; a
 //! run that blows up stops with the time and the body.
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::{ReferenceError, ReferenceSettings, convergence_study, simulate};
 use spinsat_scenario::Scenario;

@@ -3,7 +3,7 @@
 //! reduced-coordinate reference: the same physics, so it converges to the same motion, at
 //! first order and 10–100× less accurate per step (rapier-0.36.md).
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::{JointKind, ReferenceSettings, simulate};
 use spinsat_scenario::{Scenario, Trajectory};

@@ -5,7 +5,7 @@
 //! reference's a tenth of them. (The full cases are measured by the `convergence`
 //! example's `default` part.)
 
-mod common;
+use crate::common;
 
 use spinsat_rapier::{ReferenceSettings, finer_settings, reference_accuracy_with};
 use spinsat_scenario::Scenario;

@@ -6,7 +6,7 @@
 //! the CSV written and read back bit for bit; the disturbance identity F_d = R0ᵀ m0 a0
 //! against finite differences of the satellite's own velocity.
 
-mod common;
+use crate::common;
 
 use nalgebra::UnitQuaternion;
 use spinsat_rapier::{ReferenceSettings, simulate, simulate_detailed};
