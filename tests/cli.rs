@@ -6,11 +6,25 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+/// `spinsat` run in `dir`, its cache (of `report`) in `dir` too, never the user's.
 fn spinsat(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_spinsat"))
         .args(args)
         .current_dir(dir)
         .env("CI", "true")
+        .env("SPINSAT_CACHE_DIR", dir.join(".cache"))
+        .output()
+        .expect("the spinsat binary runs")
+}
+
+/// `spinsat` with extra environment variables.
+fn spinsat_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_spinsat"))
+        .args(args)
+        .current_dir(dir)
+        .env("CI", "true")
+        .env("SPINSAT_CACHE_DIR", dir.join(".cache"))
+        .envs(env.iter().copied())
         .output()
         .expect("the spinsat binary runs")
 }
@@ -344,6 +358,9 @@ fn cli_golden_writes_the_analytic_goldens_where_it_is_told() {
     assert_eq!(o.status.code(), Some(2), "no reference goldens there");
 }
 
+/// The report is the same byte for byte on one thread and on two, and with the reference's
+/// studies computed or read from the cache (the thorough tier's
+/// `cli_the_whole_report_on_one_thread_is_the_committed_one` does it on the whole report).
 #[test]
 fn cli_report_writes_a_deterministic_report_into_out() {
     // A short fixture (one model-U case of 0.1 s) keeps the reference runs small.
@@ -354,18 +371,35 @@ fn cli_report_writes_a_deterministic_report_into_out() {
         "{head}[[case]]\nname = \"short\"\nmodel = \"unfold\"\ninterval_s = 0.01\nend_s = 0.1\noutput_step_s = 1.0e-3\n"
     );
     std::fs::write(dir.path().join("short.toml"), fixture).unwrap();
+    let cache = dir.path().join("cache");
+    let cache = cache.to_str().unwrap();
     let mut bytes = Vec::new();
-    for out in ["r1", "r2"] {
-        let o = spinsat(
-            dir.path(),
-            &["report", "--fixture", "short.toml", "--out", out],
-        );
+    for (out, threads, said) in [
+        ("r1", "1", "computed and cached"),
+        ("r2", "2", "from the cache"),
+        ("r3", "2", ""),
+    ] {
+        let mut args = vec!["report", "--fixture", "short.toml", "--out", out];
+        if said.is_empty() {
+            args.push("--no-cache");
+        }
+        let env = [("RAYON_NUM_THREADS", threads), ("SPINSAT_CACHE_DIR", cache)];
+        let o = spinsat_env(dir.path(), &args, &env);
         assert!(o.status.success(), "{}", stderr(&o));
+        if said.is_empty() {
+            assert!(!stderr(&o).contains("cache"), "{}", stderr(&o));
+        } else {
+            assert!(stderr(&o).contains(said), "{out}: {}", stderr(&o));
+        }
         let md = std::fs::read(dir.path().join(out).join("validation.md")).unwrap();
         assert!(dir.path().join(out).join("figures/short-f_d.svg").exists());
         bytes.push(md);
     }
-    assert_eq!(bytes[0], bytes[1], "the same inputs give the same report");
+    assert_eq!(
+        bytes[0], bytes[1],
+        "one thread and two, computed and cached"
+    );
+    assert_eq!(bytes[0], bytes[2], "cached and recomputed (--no-cache)");
     // A fixture without off-nominal cases or flights says so instead of empty tables.
     let md = String::from_utf8_lossy(&bytes[0]);
     assert!(md.contains("no case with per-IPS changes"), "{md}");
@@ -379,6 +413,7 @@ fn interrupt(dir: &Path, args: &[&str], ready: impl Fn() -> bool) -> Option<i32>
         .args(args)
         .current_dir(dir)
         .env("CI", "true")
+        .env("SPINSAT_CACHE_DIR", dir.join(".cache"))
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("the spinsat binary runs");
@@ -554,4 +589,51 @@ fn cli_a_pathological_fixture_ends_with_the_time_and_the_body_never_a_hang() {
         "the runs took {:?}",
         start.elapsed()
     );
+}
+
+/// The whole report, on one thread and with the reference's studies recomputed, is the
+/// committed `reports/` byte for byte (the thorough tier's `report_in_the_repository_is_fresh`
+/// makes it in-process on every thread: the two together hold the report independent of the
+/// number of threads).
+#[test]
+#[ignore = "thorough tier: the whole report regenerated on one thread"]
+fn cli_the_whole_report_on_one_thread_is_the_committed_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = spinsat_env(
+        dir.path(),
+        &["report", "--no-cache", "--out", "r"],
+        &[("RAYON_NUM_THREADS", "1")],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let committed = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/reports"));
+    let (ours, theirs) = (files_under(&dir.path().join("r")), files_under(committed));
+    let differing: Vec<&String> = ours
+        .iter()
+        .filter(|p| {
+            std::fs::read(dir.path().join("r").join(p)).ok()
+                != std::fs::read(committed.join(p)).ok()
+        })
+        .collect();
+    assert!(
+        ours == theirs && differing.is_empty(),
+        "reports/ differs from a one-thread run: files {ours:?} against {theirs:?}, differing {differing:?}"
+    );
+}
+
+/// The files under `dir`, relative, sorted.
+fn files_under(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if let Ok(rel) = p.strip_prefix(dir) {
+                out.push(rel.display().to_string());
+            }
+        }
+    }
+    out.sort();
+    out
 }

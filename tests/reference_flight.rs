@@ -88,9 +88,21 @@ fn reference_latch_agrees_at_its_accuracy() {
 /// `cargo run --release --example flight_reference`, measured in its rustdoc.)
 #[test]
 fn reference_flight_agrees_and_conserves() {
+    flight_agrees_and_conserves(8.0);
+}
+
+/// The same on the whole minute of flight (the reference ≈ 40 s of one core).
+#[test]
+#[ignore = "thorough tier: the minute-long flight against the reference"]
+fn reference_whole_flight_agrees_and_conserves() {
+    flight_agrees_and_conserves(60.0);
+}
+
+fn flight_agrees_and_conserves(end_s: f64) {
     let s = Scenario::paper();
     let mut case = s.case("flight-unfold").unwrap().clone();
-    case.end_s = 8.0;
+    assert!(end_s <= case.end_s);
+    case.end_s = end_s;
     let c = simulate_flight(&s, &case, Model::Coupled, &Settings::default()).unwrap();
     let r = spinsat_rapier::simulate_flight(&s, &case, &Default::default()).unwrap();
     let v = verdict(&s, &case, &c.flight.trajectory, &r.trajectory);
