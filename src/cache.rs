@@ -1,6 +1,7 @@
-//! The cache of the reference's own studies (the report's sections 4 and 5: the convergence
-//! study and the default reference against a finer one), the slowest part of `spinsat
-//! report` (about half of its work) and the one that changes least.
+//! The cache of the report's reference runs: the reference's own studies (sections 4 and 5:
+//! the convergence study and the default reference against a finer one, about half of the
+//! report's work) and the reference run of every case (another third). They are the slowest
+//! parts of `spinsat report` and the ones that change least.
 //!
 //! An entry is keyed by everything its result depends on: the scenario as parsed (every
 //! field of the fixture, overrides applied), the step sizes and reference settings of the
@@ -15,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use spinsat_rapier::{ConvergenceTable, ReferenceAccuracy, ReferenceSettings};
-use spinsat_scenario::{ModelKind, Scenario};
+use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
 
 use crate::pipeline::{ReferenceStudies, convergence_steps};
 
@@ -126,4 +127,47 @@ pub fn reference_studies(
         Err(why) => Outcome::Computed(Some(why)),
     };
     Ok((studies, outcome))
+}
+
+/// The key of `case`'s reference run at the default settings.
+fn case_key(scenario: &Scenario, case: &Case) -> Option<String> {
+    key(&[
+        "reference case v1".into(),
+        format!("{scenario:?}"),
+        format!("{case:?}"),
+        format!("{:?}", ReferenceSettings::default()),
+    ])
+}
+
+/// The reference run of `case` at the default settings, from the cache in `dir` when an
+/// entry of the same key is there (a trajectory CSV: its numbers are written as the
+/// shortest decimals that read back to the same `f64`, so a hit is the computed run bit
+/// for bit), else `compute`d (and stored in `dir`).
+pub fn reference_case(
+    scenario: &Scenario,
+    case: &Case,
+    dir: Option<&Path>,
+    compute: impl FnOnce() -> anyhow::Result<Trajectory>,
+) -> anyhow::Result<(Trajectory, Outcome)> {
+    let found = dir.and_then(|d| case_key(scenario, case).map(|k| (d, k)));
+    let path = found
+        .as_ref()
+        .map(|(d, k)| d.join(format!("reference-{}-{k}.csv", case.name)));
+    if let Some(p) = &path
+        && let Ok(t) = Trajectory::read_csv(p)
+    {
+        return Ok((t, Outcome::Hit(p.clone())));
+    }
+    let t = compute()?;
+    let (Some((d, _)), Some(p)) = (found, path) else {
+        return Ok((t, Outcome::Computed(None)));
+    };
+    let stored = std::fs::create_dir_all(d)
+        .map_err(|e| format!("creating {}: {e}", d.display()))
+        .and_then(|()| t.write_csv(&p).map_err(|e| e.to_string()));
+    let outcome = match stored {
+        Ok(()) => Outcome::Stored(p),
+        Err(why) => Outcome::Computed(Some(why)),
+    };
+    Ok((t, outcome))
 }

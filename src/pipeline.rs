@@ -24,12 +24,15 @@ pub struct CaseResult {
 }
 
 /// Run the analytic models and the reference on `case`; `progress` gets the fraction
-/// done (the reference is nearly all of the work).
+/// done (the reference is nearly all of the work). With a cache folder, the reference run
+/// is read from it when it is there ([`crate::cache::reference_case`]), else computed and
+/// stored.
 pub fn run_case(
     scenario: &Scenario,
     case: &Case,
+    cache: Option<&std::path::Path>,
     progress: &(dyn Fn(f64) + Sync),
-) -> Result<CaseResult> {
+) -> Result<(CaseResult, crate::cache::Outcome)> {
     let analytic = |model: Model| {
         spinsat_newton_euler::simulate(scenario, case, model, &Settings::default())
             .with_context(|| format!("{} model, case `{}`", model.as_str(), case.name))
@@ -37,34 +40,39 @@ pub fn run_case(
     let coupled = analytic(Model::Coupled)?;
     let paper = analytic(Model::Paper)?;
     let free_flight = analytic(Model::FreeFlight)?;
-    let reference = spinsat_rapier::simulate_with_progress(
-        scenario,
-        case,
-        &ReferenceSettings::default(),
-        &|f| progress(f),
-    )
-    .with_context(|| format!("reference model, case `{}`", case.name))?;
+    let (reference, outcome) = crate::cache::reference_case(scenario, case, cache, || {
+        spinsat_rapier::simulate_with_progress(
+            scenario,
+            case,
+            &ReferenceSettings::default(),
+            &|f| progress(f),
+        )
+        .with_context(|| format!("reference model, case `{}`", case.name))
+    })?;
     progress(1.0);
-    Ok(CaseResult {
+    let result = CaseResult {
         case: case.clone(),
         coupled,
         paper,
         free_flight,
         reference,
-    })
+    };
+    Ok((result, outcome))
 }
 
 /// [`run_case`] on every case of the scenario, in parallel; `progress(i, f)` reports case
-/// `i`. Results are in the fixture's order whatever the scheduling.
+/// `i`. Results are in the fixture's order whatever the scheduling, each with what the
+/// cache did.
 pub fn run_all(
     scenario: &Scenario,
+    cache: Option<&std::path::Path>,
     progress: &(dyn Fn(usize, f64) + Sync),
-) -> Result<Vec<CaseResult>> {
+) -> Result<Vec<(CaseResult, crate::cache::Outcome)>> {
     scenario
         .cases
         .par_iter()
         .enumerate()
-        .map(|(i, case)| run_case(scenario, case, &|f| progress(i, f)))
+        .map(|(i, case)| run_case(scenario, case, cache, &|f| progress(i, f)))
         .collect()
 }
 

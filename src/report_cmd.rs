@@ -23,11 +23,12 @@ pub(crate) struct ReportArgs {
     /// dispersions (U about 4 ms, E about 30 ms per run).
     #[arg(long, value_name = "N")]
     montecarlo: Option<u64>,
-    /// Recompute the reference's own studies (sections 4 and 5) instead of reading them
-    /// from the cache. The cache is `$SPINSAT_CACHE_DIR`, else `$XDG_CACHE_HOME/spinsat`,
-    /// else `~/.cache/spinsat`; an entry is keyed by the fixture as parsed, the studies'
-    /// settings and the binary itself, so any change to the code is a miss. The report is
-    /// the same either way, byte for byte.
+    /// Recompute the reference runs (every case's, and the reference's own studies of
+    /// sections 4 and 5) instead of reading them from the cache. The cache is
+    /// `$SPINSAT_CACHE_DIR`, else `$XDG_CACHE_HOME/spinsat`, else `~/.cache/spinsat`; an
+    /// entry is keyed by the fixture as parsed, the case, the reference's settings and the
+    /// binary itself, so any change to the code is a miss. The report is the same either
+    /// way, byte for byte.
     #[arg(long)]
     no_cache: bool,
 }
@@ -58,12 +59,16 @@ pub(crate) fn report(args: ReportArgs) -> Result<()> {
         .collect();
     let conv_bar = multi.add(progress::bar("convergence"));
     let flight_bar = multi.add(progress::bar("flights"));
+    let dir = (!args.no_cache).then(spinsat::cache::default_dir).flatten();
     let ((results, convergence), flight) = rayon::join(
         || {
             rayon::join(
-                || spinsat::pipeline::run_all(&s, &|i, f| progress::set(&bars[i], f)),
                 || {
-                    let dir = (!args.no_cache).then(spinsat::cache::default_dir).flatten();
+                    spinsat::pipeline::run_all(&s, dir.as_deref(), &|i, f| {
+                        progress::set(&bars[i], f)
+                    })
+                },
+                || {
                     let t = spinsat::cache::reference_studies(&s, dir.as_deref());
                     conv_bar.finish_and_clear();
                     t
@@ -77,6 +82,7 @@ pub(crate) fn report(args: ReportArgs) -> Result<()> {
         },
     );
     let (results, (convergence, cached), flight) = (results?, convergence?, flight?);
+    let (results, case_outcomes): (Vec<_>, Vec<_>) = results.into_iter().unzip();
     for b in &bars {
         b.finish_and_clear();
     }
@@ -103,6 +109,28 @@ pub(crate) fn report(args: ReportArgs) -> Result<()> {
             eprintln!("sections 4–5 computed; not cached: {why}")
         }
         spinsat::cache::Outcome::Computed(None) => {}
+    }
+    let hits = case_outcomes
+        .iter()
+        .filter(|o| matches!(o, spinsat::cache::Outcome::Hit(_)))
+        .count();
+    let stored = case_outcomes
+        .iter()
+        .filter(|o| matches!(o, spinsat::cache::Outcome::Stored(_)))
+        .count();
+    let n = case_outcomes.len();
+    if hits > 0 {
+        eprintln!(
+            "the reference runs of {hits} of {n} cases from the cache (--no-cache recomputes them)"
+        );
+    }
+    if stored > 0 {
+        eprintln!("the reference runs of {stored} of {n} cases computed and cached");
+    }
+    for o in &case_outcomes {
+        if let spinsat::cache::Outcome::Computed(Some(why)) = o {
+            eprintln!("a case's reference run computed; not cached: {why}");
+        }
     }
     let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
     eprintln!(

@@ -1,9 +1,11 @@
 //! The analytic models against the independent rapier reference (Richardson extrapolation
-//! of two first-order runs, default settings), on all four cases, judged by the verdict of
-//! `spinsat compare` at its default bars (`spinsat_compare::Bars::default_for`): the
-//! coupled model must pass every measure, the published ("paper") formulation must fail —
-//! each with the measures named. The runs are made once per test binary and shared, and the
-//! committed validation report is held against a fresh one.
+//! of two first-order runs, default settings), judged by the verdict of `spinsat compare`
+//! at its default bars (`spinsat_compare::Bars::default_for`): the coupled model must pass
+//! every measure, the published ("paper") formulation must fail — each with the measures
+//! named. The gate runs the reference live on one case of each model kind
+//! ([`LIVE_IN_GATE`]) and judges every case against the committed reference goldens
+//! (`golden`); the thorough tier runs it live on the other cases, the reference's own
+//! studies, and holds the committed validation report against a fresh one.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -15,34 +17,56 @@ use spinsat_scenario::{ModelKind, Scenario, Trajectory};
 
 use crate::shared::{analytic, paper};
 
-/// Every model on every case of the default fixture, the reference live at its default
-/// settings (a Richardson pair per case, about a second each): made once, shared by the
-/// tests below.
+/// The cases the gate runs the reference on live: the first of each model kind (a
+/// Richardson pair each, one to three seconds). The others are run live by the thorough
+/// tier's `reference_live_on_every_case`.
+pub(crate) const LIVE_IN_GATE: [&str; 2] = ["unfold-te0.01", "expand-te0.01"];
+
+/// Every model on some cases of the default fixture, the reference live at its default
+/// settings.
 pub(crate) struct Runs {
     pub(crate) scenario: Scenario,
     results: Vec<CaseResult>,
 }
 
+fn live(pick: impl Fn(&str) -> bool + Sync) -> Runs {
+    use rayon::prelude::*;
+    let scenario = paper().clone();
+    // The analytic runs are the binary's shared ones; the reference is run here.
+    let results = scenario
+        .cases
+        .par_iter()
+        .filter(|case| pick(&case.name))
+        .map(|case| CaseResult {
+            case: case.clone(),
+            coupled: analytic(case, Model::Coupled).clone(),
+            paper: analytic(case, Model::Paper).clone(),
+            free_flight: analytic(case, Model::FreeFlight).clone(),
+            reference: spinsat_rapier::simulate(&scenario, case, &Default::default())
+                .unwrap_or_else(|e| panic!("reference, {}: {e}", case.name)),
+        })
+        .collect();
+    Runs { scenario, results }
+}
+
+/// The gate's live runs ([`LIVE_IN_GATE`]): made once, shared by the tests below.
 pub(crate) fn runs() -> &'static Runs {
     static RUNS: OnceLock<Runs> = OnceLock::new();
     RUNS.get_or_init(|| {
-        use rayon::prelude::*;
-        let scenario = paper().clone();
-        // The analytic runs are the binary's shared ones; the reference is run here.
-        let results = scenario
-            .cases
-            .par_iter()
-            .map(|case| CaseResult {
-                case: case.clone(),
-                coupled: analytic(case, Model::Coupled).clone(),
-                paper: analytic(case, Model::Paper).clone(),
-                free_flight: analytic(case, Model::FreeFlight).clone(),
-                reference: spinsat_rapier::simulate(&scenario, case, &Default::default())
-                    .unwrap_or_else(|e| panic!("reference, {}: {e}", case.name)),
-            })
-            .collect();
-        Runs { scenario, results }
+        let r = live(|name| LIVE_IN_GATE.contains(&name));
+        assert_eq!(
+            r.results.len(),
+            LIVE_IN_GATE.len(),
+            "a live case is missing"
+        );
+        r
     })
+}
+
+/// Every case live (the thorough tier's): made once, shared with the report's freshness.
+fn every_case() -> &'static Runs {
+    static ALL: OnceLock<Runs> = OnceLock::new();
+    ALL.get_or_init(|| live(|_| true))
 }
 
 /// The reference's own convergence and accuracy studies (what the report's sections 4 and
@@ -60,7 +84,7 @@ pub(crate) fn flight() -> &'static spinsat::flight::FlightStudy {
 }
 
 fn verdict(c: &CaseResult, model: &Trajectory, name: &str) -> VerdictTable {
-    let s = &runs().scenario;
+    let s = paper();
     judge(
         s,
         &c.case,
@@ -82,7 +106,37 @@ fn judged(v: &VerdictTable) -> Vec<Measure> {
 
 #[test]
 fn reference_coupled_models_pass_their_verdict() {
-    for c in &runs().results {
+    coupled_models_pass(runs());
+}
+
+#[test]
+fn reference_paper_form_fails_its_verdict_naming_the_measures() {
+    paper_form_fails(runs());
+}
+
+/// Both directions of density: the coupled model thinned like a reference golden against
+/// the dense reference, and the dense coupled model against the thinned reference, pass
+/// the same verdict — the comparison is on the coarser file's rows, so neither file's
+/// missing rows are interpolated.
+#[test]
+fn reference_verdict_holds_in_both_directions_of_density() {
+    both_directions_of_density(runs());
+}
+
+/// The three checks above with the reference live on every case (the gate judges the cases
+/// it does not run live against the committed reference goldens).
+#[test]
+#[ignore = "thorough tier: the reference live on every case"]
+fn reference_live_on_every_case() {
+    let r = every_case();
+    assert_eq!(r.results.len(), r.scenario.cases.len());
+    coupled_models_pass(r);
+    paper_form_fails(r);
+    both_directions_of_density(r);
+}
+
+fn coupled_models_pass(runs: &Runs) {
+    for c in &runs.results {
         let v = verdict(c, &c.coupled, "coupled");
         println!("{}", v.render_markdown());
         assert!(v.passed(), "{}", v.render_markdown());
@@ -105,9 +159,8 @@ fn reference_coupled_models_pass_their_verdict() {
     }
 }
 
-#[test]
-fn reference_paper_form_fails_its_verdict_naming_the_measures() {
-    for c in &runs().results {
+fn paper_form_fails(runs: &Runs) {
+    for c in &runs.results {
         let v = verdict(c, &c.paper, "paper form");
         let failed: Vec<Measure> = v.failures().map(|l| l.measure).collect();
         println!("{}: paper form fails {failed:?}", c.case.name);
@@ -119,15 +172,10 @@ fn reference_paper_form_fails_its_verdict_naming_the_measures() {
     }
 }
 
-/// Both directions of density: the coupled model thinned like a reference golden against
-/// the dense reference, and the dense coupled model against the thinned reference, pass
-/// the same verdict — the comparison is on the coarser file's rows, so neither file's
-/// missing rows are interpolated.
-#[test]
-fn reference_verdict_holds_in_both_directions_of_density() {
+fn both_directions_of_density(runs: &Runs) {
     use spinsat_compare::golden::{decimate, decimation};
-    let s = &runs().scenario;
-    for c in &runs().results {
+    let s = &runs.scenario;
+    for c in &runs.results {
         let thin = |t: &Trajectory| decimate(t, &decimation(s, &c.case, t, true).unwrap());
         let (coupled_thin, reference_thin) = (thin(&c.coupled), thin(&c.reference));
         assert!(coupled_thin.samples.len() * 2 < c.coupled.samples.len());
@@ -199,7 +247,7 @@ fn reference_converges_at_first_order() {
 #[test]
 #[ignore = "thorough tier: the whole report regenerated and held to reports/"]
 fn report_in_the_repository_is_fresh() {
-    let r = runs();
+    let r = every_case();
     let files = pipeline::report_files(
         &r.scenario,
         &r.results,

@@ -10,9 +10,15 @@ use spinsat_compare::{
 };
 use spinsat_newton_euler::{Model, Settings, simulate, simulate_flight};
 use spinsat_rapier::ReferenceSettings;
-use spinsat_scenario::{Case, Scenario, Trajectory};
+use spinsat_scenario::{Case, ModelKind, Scenario, Trajectory};
 
-fn verdict(s: &Scenario, case: &Case, model: &Trajectory, reference: &Trajectory) -> VerdictTable {
+fn verdict(
+    s: &Scenario,
+    case: &Case,
+    model: &Trajectory,
+    reference: &Trajectory,
+    bars: &Bars,
+) -> VerdictTable {
     let ff = simulate(s, case, Model::FreeFlight, &Settings::default()).unwrap();
     judge(
         s,
@@ -20,7 +26,7 @@ fn verdict(s: &Scenario, case: &Case, model: &Trajectory, reference: &Trajectory
         &Subject::new("coupled", model),
         &Subject::new("reference", reference),
         &ff,
-        &Bars::default_for(case.model),
+        bars,
     )
     .unwrap()
 }
@@ -46,7 +52,7 @@ fn reference_latch_agrees_at_its_accuracy() {
             ..Default::default()
         };
         let r = spinsat_rapier::simulate(&s, &case, &settings).unwrap();
-        let v = verdict(&s, &case, &coupled, &r);
+        let v = verdict(&s, &case, &coupled, &r, &Bars::default_for(case.model));
         let (ew, fd, md, da) = (
             v.value(Measure::EOmega).unwrap(),
             v.value(Measure::Fd).unwrap(),
@@ -80,32 +86,41 @@ fn reference_latch_agrees_at_its_accuracy() {
     );
 }
 
-/// The flight of model U through its stages — covers separating, the deployment, 6.5 s of
+/// The flight of model U through its stages — covers separating, the deployment, 2.5 s of
 /// free flight — passes the default verdict against the reference; the reference's audit of
 /// every stage (covers included) is within its tolerances and each separation adds ½ μ ΔV²
 /// to 1e-6; the nutation angle and the spin rate of the two agree to 1e-5 and 1e-7. (The
-/// reference costs ≈ 0.7 s per simulated second: the full minute is
-/// `cargo run --release --example flight_reference`, measured in its rustdoc.)
+/// reference costs ≈ 0.7 s per simulated second: the full minute is the thorough tier's,
+/// below, and `cargo run --release --example flight_reference`, measured in its rustdoc.)
 #[test]
 fn reference_flight_agrees_and_conserves() {
-    flight_agrees_and_conserves(8.0);
+    let bars = Bars::default_for(ModelKind::Unfold);
+    flight_agrees_and_conserves(4.0, &bars, 1e-5, 1e-7);
 }
 
-/// The same on the whole minute of flight (the reference ≈ 40 s of one core).
+/// The same on the whole minute of flight (the reference ≈ 40 s of one core), at the long
+/// flight's bars: over the minute the reference's own O(h²) error grows with time, and the
+/// coupled model's difference from it falls by 4 when the reference's step is halved
+/// (examples/flight_reference.rs measures both): e_ω 2.5e-6, M_d 5.4e-6 NRMSE, θ 7.8e-5
+/// relative at the default step, judged at four times those (the spin rate, 1.1e-8, keeps
+/// the short flight's 1e-7).
 #[test]
 #[ignore = "thorough tier: the minute-long flight against the reference"]
 fn reference_whole_flight_agrees_and_conserves() {
-    flight_agrees_and_conserves(60.0);
+    let mut bars = Bars::default_for(ModelKind::Unfold);
+    bars.set(Measure::EOmega, 1e-5).unwrap();
+    bars.set(Measure::Md, 2e-5).unwrap();
+    flight_agrees_and_conserves(60.0, &bars, 3e-4, 1e-7);
 }
 
-fn flight_agrees_and_conserves(end_s: f64) {
+fn flight_agrees_and_conserves(end_s: f64, bars: &Bars, theta_bar: f64, spin_bar: f64) {
     let s = Scenario::paper();
     let mut case = s.case("flight-unfold").unwrap().clone();
     assert!(end_s <= case.end_s);
     case.end_s = end_s;
     let c = simulate_flight(&s, &case, Model::Coupled, &Settings::default()).unwrap();
     let r = spinsat_rapier::simulate_flight(&s, &case, &Default::default()).unwrap();
-    let v = verdict(&s, &case, &c.flight.trajectory, &r.trajectory);
+    let v = verdict(&s, &case, &c.flight.trajectory, &r.trajectory, bars);
     assert!(v.passed(), "{}", v.render_markdown());
     let a = audit_flight(&s, &case, &r).unwrap();
     for st in &a.stages {
@@ -132,5 +147,8 @@ fn flight_agrees_and_conserves(end_s: f64) {
         worst(&ac.spin_rate_rad_s, &ar.spin_rate_rad_s),
     );
     println!("θ {theta:.2e}, spin rate {spin:.2e}");
-    assert!(theta <= 1e-5 && spin <= 1e-7);
+    assert!(
+        theta <= theta_bar && spin <= spin_bar,
+        "θ {theta:.2e} (bar {theta_bar:e}), spin rate {spin:.2e} (bar {spin_bar:e})"
+    );
 }
