@@ -2,7 +2,8 @@
 //! model and by the rapier reference: the verdict at the default bars, the reference's
 //! audit of every stage and separation, the agreement of the nutation angle θ and the spin
 //! rate, and what each run cost per simulated second (one run each, same process: quote
-//! the ratio). The gate runs the same comparison to 8 s (`tests/reference_flight.rs`).
+//! the ratio). The gate runs the same comparison to 4 s, the thorough tier the minute
+//! (`tests/reference_flight.rs`).
 //!
 //! `cargo run --release --example flight_reference [-- --end 60] [--ref-dt 1e-5]`
 //!
@@ -14,7 +15,7 @@
 //! difference is the reference's O(h²) error, not the model's. The long flight is judged
 //! at four times the default step's values — e_ω 1e-5, F_d 1e-6, M_d 2e-5 NRMSE, |Δα|
 //! 1e-6 rad (the case bars' where they suffice) — and the exit status says whether it
-//! passes them (0) or not (1). The 8 s flight in the gate keeps the case bars.
+//! passes them (0) or not (1). The 4 s flight in the gate keeps the case bars.
 
 use std::time::Instant;
 
