@@ -27,7 +27,11 @@ fn report(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("end-to-end", |b| {
         b.iter(|| {
-            let runs = spinsat::pipeline::run_all(&s, None, &|_, _| {}).expect("every model runs");
+            let runs: Vec<_> = spinsat::pipeline::run_all(&s, None, &|_, _| {})
+                .expect("every model runs")
+                .into_iter()
+                .map(|(r, _)| r)
+                .collect();
             let conv = spinsat::pipeline::convergence(&s).expect("the study runs");
             spinsat::pipeline::report_files(&s, &runs, &conv, None, "embedded fixtures/paper.toml")
                 .expect("the report renders")
