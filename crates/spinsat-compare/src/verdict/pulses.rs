@@ -1,4 +1,4 @@
-//! The pulse lines of model E: the stop pulses of both files, matched per IPS, their
+//! The pulse lines of model E: the stop pulses of both files, paired per IPS by onset, their
 //! onsets, impulses and peaks, and the loads outside the pulse windows.
 
 use nalgebra::Vector3;
@@ -48,47 +48,75 @@ pub(super) fn pulses_of(
     Ok(Some(all))
 }
 
-pub(super) fn pulse_lines(subject: &[Pulse], reference: &[Pulse], bars: &Bars) -> Vec<Line> {
-    let count = |v: &[Pulse], k: usize| v.iter().filter(|p| p.ips == k).count();
-    let n_ips = subject
+/// The pulses of both files paired by time, per IPS: a subject pulse and a reference pulse
+/// of the same IPS are a pair when each is the other's nearest by onset. A pulse one file
+/// resolves and the other does not (a grazing re-tightening after a bounce) is then left
+/// unpaired, and every other pulse still meets its own twin — paired by their numbers, one
+/// extra pulse early in a train would pair every later pulse with its neighbour. A pulse
+/// late by less than half the spacing of its train stays paired and fails on its onset.
+pub(super) fn matched<'p>(
+    subject: &'p [Pulse],
+    reference: &'p [Pulse],
+) -> Vec<(&'p Pulse, &'p Pulse)> {
+    let nearest = |p: &Pulse, among: &'p [Pulse]| -> Option<&'p Pulse> {
+        among.iter().filter(|q| q.ips == p.ips).min_by(|a, b| {
+            (a.t_onset_s - p.t_onset_s)
+                .abs()
+                .total_cmp(&(b.t_onset_s - p.t_onset_s).abs())
+        })
+    };
+    reference
         .iter()
-        .chain(reference)
-        .map(|p| p.ips)
-        .max()
-        .unwrap_or(0);
-    let mut diff = 0usize;
-    let mut per = Vec::new();
-    for k in 1..=n_ips {
-        let (a, b) = (count(subject, k), count(reference, k));
-        diff += a.abs_diff(b);
-        if a != b {
-            per.push(format!("ips{k}: {a} against {b}"));
-        }
-    }
+        .filter_map(|r| {
+            let s = nearest(r, subject)?;
+            let back = nearest(s, reference)?;
+            std::ptr::eq(back, r).then_some((s, r))
+        })
+        .collect()
+}
+
+pub(super) fn pulse_lines(subject: &[Pulse], reference: &[Pulse], bars: &Bars) -> Vec<Line> {
+    let pairs = matched(subject, reference);
+    let in_pairs = |p: &Pulse| {
+        pairs
+            .iter()
+            .any(|(s, r)| std::ptr::eq(*s, p) || std::ptr::eq(*r, p))
+    };
+    let alone: Vec<String> = [(subject, "subject"), (reference, "reference")]
+        .into_iter()
+        .flat_map(|(v, who)| {
+            v.iter().filter(|p| !in_pairs(p)).map(move |p| {
+                format!(
+                    "ips{} pulse {} at {} s in the {who} only",
+                    p.ips,
+                    p.index,
+                    crate::fmt_trim(p.t_onset_s, 7)
+                )
+            })
+        })
+        .collect();
+    const LISTED: usize = 6;
     let mut lines = vec![line(
         Measure::PulseCount,
-        diff as f64,
+        alone.len() as f64,
         bars,
-        if per.is_empty() {
-            format!("{} pulses in each", reference.len())
+        if alone.is_empty() {
+            format!("{} pulses in each, paired by onset", reference.len())
         } else {
             format!(
-                "{} against {} ({})",
+                "{} against {} pulses, {} paired by onset; {}{}",
                 subject.len(),
                 reference.len(),
-                per.join(", ")
+                pairs.len(),
+                alone[..alone.len().min(LISTED)].join(", "),
+                if alone.len() > LISTED {
+                    format!(" and {} more", alone.len() - LISTED)
+                } else {
+                    String::new()
+                }
             )
         },
     )];
-    let pairs: Vec<(&Pulse, &Pulse)> = reference
-        .iter()
-        .filter_map(|r| {
-            subject
-                .iter()
-                .find(|s| s.ips == r.ips && s.index == r.index)
-                .map(|s| (s, r))
-        })
-        .collect();
     let worst = |f: &dyn Fn(&Pulse, &Pulse) -> f64| -> (f64, String) {
         let mut best = (0.0, String::new());
         for (s, r) in &pairs {
@@ -197,4 +225,136 @@ pub(super) fn nrmse_outside(
         }
     }
     Ok((ratio(num.sqrt(), den.sqrt()), (t1 - t0) - spanned))
+}
+
+#[cfg(test)]
+mod tests {
+    //! The pulse lines on pulse lists made by hand, where the right pairing is known by
+    //! construction: the subject's pulses are the reference's shifted by a known onset
+    //! error, with one grazing re-tightening the reference does not resolve.
+
+    use super::*;
+    use crate::verdict::Status;
+
+    fn pulse(ips: usize, index: usize, t_onset_s: f64, impulse_n_s: f64) -> Pulse {
+        Pulse {
+            ips,
+            index,
+            t_onset_s,
+            t_end_s: Some(t_onset_s + 3e-4),
+            t_stop_s: t_onset_s + 3e-4,
+            jump: true,
+            onset_rate_m_s: 1.0,
+            peak_n: 1e4 * impulse_n_s,
+            t_peak_s: t_onset_s + 1e-4,
+            impulse_n_s,
+            reported_fd_peak_n: 1e4 * impulse_n_s,
+        }
+    }
+
+    /// Each file's pulses renumbered per IPS in time order, as `tie_histories` numbers them.
+    fn numbered(mut v: Vec<Pulse>) -> Vec<Pulse> {
+        v.sort_by(|a, b| a.ips.cmp(&b.ips).then(a.t_onset_s.total_cmp(&b.t_onset_s)));
+        let mut k = (0, 0);
+        for p in &mut v {
+            k = if p.ips == k.0 {
+                (k.0, k.1 + 1)
+            } else {
+                (p.ips, 1)
+            };
+            p.index = k.1;
+        }
+        v
+    }
+
+    /// Three tightenings of ips1 and two of ips2 in the reference.
+    fn reference() -> Vec<Pulse> {
+        numbered(vec![
+            pulse(1, 0, 1.500, 2.0),
+            pulse(1, 0, 1.520, 1.0),
+            pulse(1, 0, 1.535, 0.5),
+            pulse(2, 0, 1.560, 2.0),
+            pulse(2, 0, 1.580, 1.0),
+        ])
+    }
+
+    /// The reference's pulses `dt_s` later, with the same impulses, and one more small
+    /// pulse of ips1 at 1.505 s (a grazing re-tightening after the first bounce).
+    fn subject(dt_s: f64) -> Vec<Pulse> {
+        let mut v: Vec<Pulse> = reference()
+            .into_iter()
+            .map(|p| pulse(p.ips, 0, p.t_onset_s + dt_s, p.impulse_n_s))
+            .collect();
+        v.push(pulse(1, 0, 1.505, 1e-3));
+        numbered(v)
+    }
+
+    fn status(lines: &[Line], m: Measure) -> (Status, Option<f64>, String) {
+        let l = lines.iter().find(|l| l.measure == m).unwrap();
+        (l.status, l.value, l.detail.clone())
+    }
+
+    /// With one unmatched pulse allowed, the right model (onsets 1e-8 s off) passes: the
+    /// pulses are paired by time, so the extra pulse is the one unmatched and every other
+    /// pulse meets its own twin. Paired by their numbers, ips1's 2nd pulse (1.505 s) would
+    /// meet the reference's 2nd (1.520 s): an onset difference of 15 ms and impulses 1000×
+    /// apart.
+    #[test]
+    fn closed_form_pulses_matched_by_time() {
+        let mut bars = Bars::default_for(spinsat_scenario::ModelKind::Expand);
+        bars.set(Measure::PulseCount, 1.0).unwrap();
+        let lines = pulse_lines(&subject(1e-8), &reference(), &bars);
+        let (s, v, d) = status(&lines, Measure::PulseOnset);
+        assert_eq!(s, Status::Pass, "{v:?} {d}");
+        assert!((v.unwrap() - 1e-8).abs() <= 1e-12, "{v:?}");
+        let (s, v, d) = status(&lines, Measure::PulseCount);
+        assert_eq!((s, v), (Status::Pass, Some(1.0)), "{d}");
+        assert!(d.contains("ips1") && d.contains("1.505"), "{d}");
+        for m in [Measure::PulseImpulse, Measure::PulsePeak] {
+            let (s, v, d) = status(&lines, m);
+            assert_eq!((s, v), (Status::Pass, Some(0.0)), "{m:?}: {d}");
+        }
+        // The default bars allow no unmatched pulse: the count fails, the rest pass.
+        let lines = pulse_lines(
+            &subject(1e-8),
+            &reference(),
+            &Bars::default_for(spinsat_scenario::ModelKind::Expand),
+        );
+        assert_eq!(status(&lines, Measure::PulseCount).0, Status::Fail);
+        assert_eq!(status(&lines, Measure::PulseOnset).0, Status::Pass);
+    }
+
+    /// A wrong model whose pulses come 2e-4 s late (more than the 1e-7 s bar, less than
+    /// half the spacing of the pulses) still has each pulse paired with its twin, and
+    /// fails on the onset, naming the pulse.
+    #[test]
+    fn closed_form_late_pulses_fail_on_onset() {
+        let mut bars = Bars::default_for(spinsat_scenario::ModelKind::Expand);
+        bars.set(Measure::PulseCount, 1.0).unwrap();
+        let lines = pulse_lines(&subject(2e-4), &reference(), &bars);
+        let (s, v, d) = status(&lines, Measure::PulseOnset);
+        assert_eq!(s, Status::Fail, "{d}");
+        assert!((v.unwrap() - 2e-4).abs() <= 1e-12, "{v:?}");
+        assert!(d.contains("pulse"), "{d}");
+        assert_eq!(status(&lines, Measure::PulseCount).1, Some(1.0));
+    }
+
+    /// A pulse the subject misses in the middle of a train leaves every later pulse
+    /// paired with its own twin, the missing one named.
+    #[test]
+    fn closed_form_missing_pulse_named() {
+        let mut s: Vec<Pulse> = reference();
+        s.retain(|p| !(p.ips == 1 && p.index == 2));
+        let s = numbered(s);
+        let lines = pulse_lines(
+            &s,
+            &reference(),
+            &Bars::default_for(spinsat_scenario::ModelKind::Expand),
+        );
+        let (st, v, d) = status(&lines, Measure::PulseCount);
+        assert_eq!((st, v), (Status::Fail, Some(1.0)), "{d}");
+        assert!(d.contains("1.52"), "{d}");
+        assert_eq!(status(&lines, Measure::PulseOnset).1, Some(0.0));
+        assert_eq!(status(&lines, Measure::PulseImpulse).1, Some(0.0));
+    }
 }
