@@ -88,6 +88,12 @@ pub struct RunArgs {
     /// Wall-clock limit of each run, s (a run over it is recorded as failed).
     #[arg(long, value_name = "S", default_value_t = 600.0)]
     pub timeout: f64,
+    /// Bound on the study's estimated wall time, h: one run of the nominal fixture is
+    /// timed first, and a study (or shard) whose runs would take longer than this on this
+    /// machine's threads is refused before anything is written. Raise it to confirm a
+    /// long study.
+    #[arg(long, value_name = "H", default_value_t = spinsat_studies::size::DEFAULT_MAX_HOURS)]
+    pub max_hours: f64,
     /// Also write the table as runs.csv (the whole study and merge only).
     #[arg(long)]
     pub csv: bool,
@@ -138,8 +144,16 @@ pub fn montecarlo_cmd(args: MontecarloArgs) -> Result<()> {
     let runs = a.runs.expect("clap requires --runs");
     let study = Study::new(&f, &case, engine, a.seed, runs)?;
     let (shard, source) = Shard::resolve(a.shard.as_deref(), a.shards, &|k| std::env::var(k).ok())?;
-    prepare(&dir)?;
     let (lo, hi) = shard.range(runs);
+    check_wall(
+        &f,
+        &case,
+        &study.engine,
+        hi - lo,
+        a.max_hours,
+        &format!("--runs {runs}"),
+    )?;
+    prepare(&dir)?;
     let bar = progress::bar(&format!("runs {lo}–{hi}"));
     let total = (hi - lo).max(1) as f64;
     let start = std::time::Instant::now();
@@ -167,6 +181,29 @@ pub fn montecarlo_cmd(args: MontecarloArgs) -> Result<()> {
         print_table(&dir)?;
         eprintln!("statistics in {}", dir.join("stats.md").display());
     }
+    Ok(())
+}
+
+/// Refuse `runs` runs of `case` whose estimated wall time exceeds `max_hours` (the nominal
+/// run timed when there are more runs than threads; fewer take about one run, which
+/// `--timeout` bounds).
+pub fn check_wall(
+    f: &spinsat_studies::Fixture,
+    case: &str,
+    engine: &Engine,
+    runs: u64,
+    max_hours: f64,
+    what: &str,
+) -> Result<()> {
+    spinsat_studies::size::check_max_hours(max_hours)?;
+    let threads = rayon::current_num_threads();
+    if runs as usize <= threads {
+        return Ok(());
+    }
+    let scenario = f.scenario(&[])?;
+    let c = scenario.case(case)?;
+    let pilot = spinsat_studies::size::pilot_s(&scenario, c, engine);
+    spinsat_studies::size::WallEstimate::new(runs, threads, pilot).check(max_hours, what)?;
     Ok(())
 }
 

@@ -104,6 +104,11 @@ pub struct SweepArgs {
     /// recorded as failed, naming the time reached.
     #[arg(long, value_name = "S", default_value_t = 600.0)]
     pub timeout: f64,
+    /// Bound on the sweep's estimated wall time, h: one run of the nominal fixture is
+    /// timed first, and a sweep whose points would take longer than this on this machine's
+    /// threads is refused before anything is written. Raise it to confirm a long sweep.
+    #[arg(long, value_name = "H", default_value_t = spinsat_studies::size::DEFAULT_MAX_HOURS)]
+    pub max_hours: f64,
     #[command(flatten)]
     pub fixture: FixtureArg,
 }
@@ -152,6 +157,21 @@ pub fn sweep_cmd(args: SweepArgs) -> Result<()> {
         engine: engine(args.model, args.rtol, args.timeout)?,
         extra: vec![("nominal".into(), nominal)],
     };
+    let points: usize = spec.axes.iter().map(|a| a.n).product::<usize>() + spec.extra.len();
+    let what = args
+        .params
+        .iter()
+        .map(|p| format!("--param {p}"))
+        .collect::<Vec<_>>()
+        .join(" ");
+    crate::montecarlo_cmd::check_wall(
+        &spec.fixture,
+        &spec.case,
+        &spec.engine,
+        points as u64,
+        args.max_hours,
+        &format!("{what} ({points} points)"),
+    )?;
     let start = std::time::Instant::now();
     let result = run_sweep(&spec, "sweep")?;
     for w in result.warnings.iter().take(3) {

@@ -12,4 +12,5 @@ mod reference_flight;
 mod shared;
 mod stability;
 mod studies;
+mod study_size;
 mod verdict;

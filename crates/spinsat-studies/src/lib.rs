@@ -26,6 +26,7 @@ pub mod montecarlo;
 pub mod out;
 pub mod run;
 pub mod shard;
+pub mod size;
 pub mod stats;
 pub mod sweep;
 pub mod table;

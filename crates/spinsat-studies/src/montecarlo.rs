@@ -113,8 +113,8 @@ pub struct Study {
 }
 
 impl Study {
-    /// A study of `runs` runs of `case` with the dispersions `fixture` declares. Every
-    /// declared field is checked to exist and be a number, and the fixture with every
+    /// A study of `runs` runs (at least one) of `case` with the dispersions `fixture`
+    /// declares. Every declared field is checked to exist and be a number, and the fixture with every
     /// field at its law's centre must validate, before anything runs.
     pub fn new(
         fixture: &Fixture,
@@ -123,6 +123,11 @@ impl Study {
         seed: u64,
         runs: u64,
     ) -> Result<Study, StudyError> {
+        if runs == 0 {
+            return Err(StudyError::Invalid(
+                "--runs 0: a study needs at least one run".into(),
+            ));
+        }
         let base = fixture.scenario(&[])?;
         let c = base.case(case)?.clone();
         if base.dispersions.is_empty() {
