@@ -357,4 +357,40 @@ mod tests {
         assert_eq!(status(&lines, Measure::PulseOnset).1, Some(0.0));
         assert_eq!(status(&lines, Measure::PulseImpulse).1, Some(0.0));
     }
+
+    /// A file that misses one of the reference's pulses and has one the reference has not
+    /// — ips1's 1.520 s pulse gone, one at 1.545 s instead, so that each IPS has as many
+    /// pulses as in the reference — fails on the unpaired pulses, naming both; the pulses
+    /// both have stay paired with their twins (onsets and impulses equal). Counting pulses
+    /// per IPS would see three against three and pass, and pairing them by their numbers
+    /// would compare the reference's 1.520 s pulse with the file's 1.535 s one.
+    #[test]
+    fn closed_form_one_pulse_removed_and_one_added_fails_naming_both() {
+        let mut s: Vec<Pulse> = reference();
+        s.retain(|p| !(p.ips == 1 && p.index == 2));
+        s.push(pulse(1, 0, 1.545, 0.25));
+        let s = numbered(s);
+        let count = |v: &[Pulse]| v.iter().filter(|p| p.ips == 1).count();
+        assert_eq!(count(&s), count(&reference()));
+        let lines = pulse_lines(
+            &s,
+            &reference(),
+            &Bars::default_for(spinsat_scenario::ModelKind::Expand),
+        );
+        let (st, v, d) = status(&lines, Measure::PulseCount);
+        assert_eq!((st, v), (Status::Fail, Some(2.0)), "{d}");
+        assert!(
+            d.contains("ips1 pulse 2 at 1.52 s in the reference only")
+                && d.contains("ips1 pulse 3 at 1.545 s in the subject only"),
+            "{d}"
+        );
+        for m in [
+            Measure::PulseOnset,
+            Measure::PulseImpulse,
+            Measure::PulsePeak,
+        ] {
+            let (st, v, d) = status(&lines, m);
+            assert_eq!((st, v), (Status::Pass, Some(0.0)), "{m:?}: {d}");
+        }
+    }
 }
