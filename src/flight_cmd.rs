@@ -39,7 +39,7 @@ pub fn run(
     Ok(())
 }
 
-/// The reference of a flight case (model U) to `csv`.
+/// The reference of a flight case (model U or E) to `csv`.
 pub fn run_reference(
     scenario: &Scenario,
     case: &Case,

@@ -36,7 +36,7 @@ enum Command {
     Scenario(ScenarioCommand),
     /// Simulate one working condition with one model and write its trajectory CSV. A whole
     /// flight (`[[flight]]`: covers separating, the deployment, the free flight after it)
-    /// runs with the coupled model, free flight or the reference (model U), and its CSV has
+    /// runs with the coupled model, free flight or the reference (both models), and its CSV has
     /// the covers' columns `cover<c>_*` besides (docs/format.md).
     Run(RunArgs),
     /// Write the validation report: every case run with the coupled, paper, free-flight and
@@ -106,7 +106,8 @@ struct CompareArgs {
     tolerance: Option<f64>,
     /// Set one measure's bar, e.g. `--bar pulse-onset=2e-7` (repeatable). Measures:
     /// e-omega, fd, md, hinge-angle (U); e-omega, pulse-count, pulse-onset (s),
-    /// pulse-impulse, pulse-peak, fd-outside-pulses, md-outside-pulses (E).
+    /// pulse-impulse, pulse-peak, fd-outside-pulses, md-outside-pulses (E); and for a
+    /// flight besides its model's: nutation (rad), spin-rate, cover-velocity, cover-rate.
     #[arg(long = "bar", value_name = "KEY=VALUE")]
     bars: Vec<String>,
     /// Case the files belong to (default: the one case of the fixture both files fit —

@@ -257,6 +257,66 @@ fn cli_compare_passes_right_models_and_fails_wrong_ones_on_both_model_kinds() {
     }
 }
 
+/// Flight CSVs compared without `--case`: the flight they belong to is inferred (the
+/// flights are candidates beside the cases) and judged with the flight's own lines — θ,
+/// the spin rate and the departed covers — for both model kinds. A flight to 1.7 s (the
+/// covers gone, the deployment and its stop pulses) keeps the runs short; the same `--set`
+/// is given to every command so that the files fit the flight. The coupled model at rtol
+/// 1e-12 against itself at 1e-10 passes (the reference's flights are judged in-process by
+/// `reference_flight`); the same file with cover1's x velocity 1 mm/s off (2e-3 of its
+/// ΔV, 400× the bar) fails, naming the covers' velocity.
+#[test]
+fn cli_compare_infers_a_flight_and_judges_its_covers() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    for flight in ["flight-unfold", "flight-expand"] {
+        let set = format!("flight[{flight}].end_s=1.7");
+        for (rtol, out) in [("1e-12", "a.csv"), ("1e-10", "b.csv")] {
+            let o = spinsat(
+                p,
+                &[
+                    "run", "--case", flight, "--model", "coupled", "--rtol", rtol, "--csv", out,
+                    "--set", &set,
+                ],
+            );
+            assert!(o.status.success(), "{flight}: {}", stderr(&o));
+        }
+        let o = spinsat(p, &["compare", "a.csv", "b.csv", "--set", &set]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "{flight}: {stdout}{}", stderr(&o));
+        assert!(
+            stdout.contains(&format!("case `{flight}`")),
+            "{flight} is not inferred: {stdout}"
+        );
+        for line in [
+            "nutation θ",
+            "spin rate",
+            "cover CoM velocity",
+            "cover rate",
+        ] {
+            assert!(
+                stdout.contains(line),
+                "{flight}: no `{line}` line: {stdout}"
+            );
+        }
+        assert!(stdout.contains("Verdict: pass."), "{stdout}");
+        let text = std::fs::read_to_string(p.join("a.csv")).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap();
+        let col = header.split(',').position(|h| h == "cover1_vx").unwrap();
+        let mut off = vec![header.to_string()];
+        for l in lines {
+            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+            f[col] = (f[col].parse::<f64>().unwrap() + 1e-3).to_string();
+            off.push(f.join(","));
+        }
+        std::fs::write(p.join("off.csv"), off.join("\n") + "\n").unwrap();
+        let o = spinsat(p, &["compare", "off.csv", "b.csv", "--set", &set]);
+        assert_eq!(o.status.code(), Some(1), "{flight}: {}", stderr(&o));
+        assert!(stderr(&o).contains("cover-velocity"), "{}", stderr(&o));
+    }
+}
+
 #[test]
 fn cli_compare_refuses_what_it_cannot_judge() {
     let dir = tempfile::tempdir().unwrap();

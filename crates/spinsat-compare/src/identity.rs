@@ -318,9 +318,9 @@ fn release_instants(
     Ok(())
 }
 
-/// The one case of `scenario` every subject belongs to ([`check_identity`] on each), or
-/// [`CompareError::CaseUnknown`] naming the candidates and why each was ruled out or why
-/// several remain.
+/// The one case or flight of `scenario` every subject belongs to ([`check_identity`] on
+/// each), or [`CompareError::CaseUnknown`] naming the candidates and why each was ruled out
+/// or why several remain.
 pub fn infer_case<'s>(
     scenario: &'s Scenario,
     subjects: &[Subject<'_>],
@@ -328,7 +328,7 @@ pub fn infer_case<'s>(
     let mut fits = Vec::new();
     let mut reasons = Vec::new();
     let mut unchecked = Vec::new();
-    'cases: for case in &scenario.cases {
+    'cases: for case in scenario.cases.iter().chain(&scenario.flights) {
         for s in subjects {
             match check_identity(scenario, case, s) {
                 Ok(id) => {

@@ -135,4 +135,7 @@ pub use render::{
 pub use resample::{ResampledPair, common_grid, resample, resample_pair, sample_at, validate};
 pub use series::{Peak, Series, Value, difference, on_common_grid, union_grid};
 pub use sink::{Law, Spinner, deployed_spinner, log_slope};
-pub use verdict::{Bars, Comparison, Line, Measure, Status, VerdictTable, judge};
+pub use verdict::{
+    Bars, Comparison, FlightSubject, Line, Measure, Status, VerdictTable, flight_lines, judge,
+    judge_flight,
+};

@@ -18,7 +18,9 @@
 //!
 //! Entry points: [`simulate`], [`simulate_with_progress`], [`simulate_detailed`] (with the
 //! stop events and pulses of model E, and for a single model-E run the loads rapier
-//! integrated), [`free_flight`] (the locked-composite baseline), [`convergence_study`]
+//! integrated), [`simulate_flight`] (a whole flight, model U or E: the stowed flight with
+//! its covers separating, handed over to the deployment at its start), [`free_flight`] (the
+//! locked-composite baseline), [`convergence_study`]
 //! (errors against the step, measured order, Richardson pairs) and [`reference_accuracy`]
 //! (the default reference against a finer one). Measured numbers are not quoted here: the
 //! crate's README says where they are generated and which tests assert what.

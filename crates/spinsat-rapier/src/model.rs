@@ -320,7 +320,11 @@ pub(crate) struct ExpandModel {
     pub stop_c_n_s_per_m: f64,
     /// Release times t_k, s.
     pub release_s: Vec<f64>,
+    /// The state of the satellite (and its locked IPS) at `start_s`.
     pub initial: InitialState,
+    /// Where a run starts, s: 0 for a case; a flight's deployment start when a stowed
+    /// flight before it has left the satellite in `initial` (every IPS still locked).
+    pub start_s: f64,
     /// What a run of the model may spend.
     pub deadline: Deadline,
 }
@@ -357,6 +361,7 @@ impl ExpandModel {
             stop_c_n_s_per_m: e.stop_damping_n_s_per_m,
             release_s: case.release_times_s(n),
             initial: InitialState::new(scenario),
+            start_s: 0.0,
         }
     }
 

@@ -327,7 +327,7 @@ pub(crate) fn check_case(scenario: &Scenario, case: &Case) -> Result<(), Referen
     Ok(())
 }
 
-fn check_expand_step(
+pub(crate) fn check_expand_step(
     model: &ExpandModel,
     dt_s: f64,
     field: &'static str,

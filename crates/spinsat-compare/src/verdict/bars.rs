@@ -22,7 +22,9 @@ pub enum Measure {
     FdOutsidePulses,
     /// Vector NRMSE of M_d outside the stop-pulse windows (model E).
     MdOutsidePulses,
-    /// Number of pulses that one file has and the other has not, over all ties (model E).
+    /// Number of pulses left unpaired, over all ties, when the pulses of each IPS are paired
+    /// by onset (each the other's nearest, model E): the pulses one file has and the other
+    /// has not.
     PulseCount,
     /// Largest |Δ onset| of a pulse, s (model E).
     PulseOnset,
@@ -30,11 +32,19 @@ pub enum Measure {
     PulseImpulse,
     /// Largest relative difference of a pulse peak tension (model E).
     PulsePeak,
+    /// Largest |Δθ| of the composite on board, rad (a flight).
+    Nutation,
+    /// Largest |Δ(ω0·x̂)| over the largest |ω0·x̂| of the reference (a flight).
+    SpinRate,
+    /// Largest ‖Δv‖ of a departed cover's CoM over its separation speed (a flight).
+    CoverVelocity,
+    /// Largest ‖Δω‖ of a departed cover over its largest ‖ω‖ (a flight).
+    CoverRate,
 }
 
 impl Measure {
     /// Every measure, in table order.
-    pub const ALL: [Measure; 10] = [
+    pub const ALL: [Measure; 14] = [
         Measure::EOmega,
         Measure::Fd,
         Measure::Md,
@@ -45,6 +55,10 @@ impl Measure {
         Measure::PulsePeak,
         Measure::FdOutsidePulses,
         Measure::MdOutsidePulses,
+        Measure::Nutation,
+        Measure::SpinRate,
+        Measure::CoverVelocity,
+        Measure::CoverRate,
     ];
 
     /// The key on the command line and in JSON.
@@ -60,6 +74,10 @@ impl Measure {
             Measure::PulseOnset => "pulse-onset",
             Measure::PulseImpulse => "pulse-impulse",
             Measure::PulsePeak => "pulse-peak",
+            Measure::Nutation => "nutation",
+            Measure::SpinRate => "spin-rate",
+            Measure::CoverVelocity => "cover-velocity",
+            Measure::CoverRate => "cover-rate",
         }
     }
 
@@ -81,21 +99,29 @@ impl Measure {
             Measure::PulseOnset => "pulse onset, max |Δt|",
             Measure::PulseImpulse => "pulse impulse, max rel. diff.",
             Measure::PulsePeak => "pulse peak, max rel. diff.",
+            Measure::Nutation => "nutation θ, max |Δθ|",
+            Measure::SpinRate => "spin rate, max rel. diff.",
+            Measure::CoverVelocity => "cover CoM velocity, max |Δv|/ΔV",
+            Measure::CoverRate => "cover rate, max rel. diff.",
         }
     }
 
     /// Unit of its value ("" for a ratio or a count).
     pub fn unit(self) -> &'static str {
         match self {
-            Measure::HingeAngle => "rad",
+            Measure::HingeAngle | Measure::Nutation => "rad",
             Measure::PulseOnset => "s",
             _ => "",
         }
     }
 
     /// Whether the measure is judged for `model` by default (the whole-trace F_d and M_d
-    /// NRMSE of model E are shown only: see the module docs).
+    /// NRMSE of model E are shown only: see the module docs). The flight measures apply to
+    /// both models (their lines appear in a flight's verdict only).
     pub fn applies_to(self, model: ModelKind) -> bool {
+        if self.is_flight() {
+            return true;
+        }
         match model {
             ModelKind::Unfold => matches!(
                 self,
@@ -103,6 +129,14 @@ impl Measure {
             ),
             ModelKind::Expand => !matches!(self, Measure::HingeAngle),
         }
+    }
+
+    /// Whether it is one of a whole flight's measures.
+    pub fn is_flight(self) -> bool {
+        matches!(
+            self,
+            Measure::Nutation | Measure::SpinRate | Measure::CoverVelocity | Measure::CoverRate
+        )
     }
 
     /// Whether it is an NRMSE (what `--tolerance` sets).
@@ -170,6 +204,44 @@ impl Bars {
             model: Some(model),
             bars,
         }
+    }
+
+    /// The default bars of a flight of `model`: [`Bars::default_for`] and the flight's
+    /// measures, each a few times the agreement of the coupled model with the reference
+    /// through the flight's stages, measured on the default fixture's flights — model U to
+    /// 8 s and model E to 2 s (the gate's flights), E also to 12 s — by `cargo run
+    /// --release --example flight_reference -- --case flight-unfold --end 8 --wrong` (and
+    /// `--case flight-expand --end 2`, `--end 12 --halving`):
+    ///
+    /// | measure | bar | U, 8 s | E, 2 s | E, 12 s | m_c ΔV (U 8 s / E 2 s) | cover 1 mass +1 % (U 8 s / E 2 s) |
+    /// |---|---:|---:|---:|---:|---:|---:|
+    /// | θ, max \|Δθ\| (rad) | 2e-8 | 4.2e-9 | 1.7e-9 | 4.9e-8 | 4.3e-9 / 1.7e-9 | **2.6e-7** / **2.6e-7** |
+    /// | spin rate | 1e-7 | 1.0e-8 | 2.3e-8 | 2.3e-8 | 1.5e-8 / 2.7e-8 | 9.7e-9 / 2.2e-8 |
+    /// | cover CoM velocity / ΔV | 5e-6 | 9.9e-7 | 9.9e-7 | 9.9e-7 | **3.2e-3** / **3.2e-3** | **5.3e-4** / **5.3e-4** |
+    /// | cover rate | 2e-7 | 3.3e-8 | 8.1e-9 | 7.1e-8 | 3.3e-8 / 9.4e-9 | **1.6e-6** / **1.6e-6** |
+    ///
+    /// The wrong models fail by 640× (m_c ΔV: the covers' velocity) and by 106×, 13× and
+    /// 7.8× (the cover's mass: the covers' velocity, θ, the covers' rate); their e_ω, F_d
+    /// and M_d fail too for the mass. The spin rate is the satellite's, which neither error
+    /// moves (a radial impulse has no moment about x, and the covers leave co-rotating):
+    /// its bar stands on the agreement alone, ten times U's and four times E's. For model E
+    /// θ and the spin rate are taken outside the stop pulses' windows (see
+    /// `flight_lines`).
+    ///
+    /// The reference's own error grows with the flight's length: halving its step divides
+    /// the differences at 12 s of model E by 4.1 (θ), 3.9 (cover velocity) and 4.6 (cover
+    /// rate) — its O(h²) error after the extrapolation, not the model's — and θ reaches
+    /// 4.9e-8 rad there. Judge a flight longer than ≈ 10 s at bars of its own (`--bar`, as
+    /// the thorough tier's long flights are; examples/flight_reference.rs measures them).
+    pub fn default_for_flight(model: ModelKind) -> Bars {
+        let mut b = Bars::default_for(model);
+        b.bars.extend([
+            (Measure::Nutation, 2e-8),
+            (Measure::SpinRate, 1e-7),
+            (Measure::CoverVelocity, 5e-6),
+            (Measure::CoverRate, 2e-7),
+        ]);
+        b
     }
 
     /// The bar of `measure`, if it is judged.

@@ -31,6 +31,7 @@
 //! and does not fail the verdict.
 
 mod bars;
+mod flight;
 mod pulses;
 mod render;
 
@@ -49,6 +50,8 @@ use crate::series::{Series, difference};
 use pulses::{nrmse_outside, pulse_lines, pulse_windows, pulses_of};
 
 pub use bars::{Bars, Measure};
+use flight::not_a_flight;
+pub use flight::{FlightSubject, flight_lines};
 
 /// A pulse must be resolved by at least this many rows of a file, from its onset to its
 /// end ([`Pulse::t_stop_s`]).
@@ -168,6 +171,44 @@ pub fn judge(
     bars: &Bars,
 ) -> Result<VerdictTable, CompareError> {
     Comparison::new(scenario, case, subject, reference, free_flight)?.verdict(bars)
+}
+
+/// Judge flight `subject` against flight `reference` ([`judge`] on their trajectories, then
+/// the flight's own lines, [`flight_lines`], θ and the spin rate outside the stop pulses'
+/// windows of model E, [`Comparison::pulse_windows`]). `free_flight` is the flight case's
+/// free-flight run. A case without a flight plan is refused.
+pub fn judge_flight(
+    scenario: &Scenario,
+    case: &Case,
+    subject: &FlightSubject<'_>,
+    reference: &FlightSubject<'_>,
+    free_flight: &Trajectory,
+    bars: &Bars,
+) -> Result<VerdictTable, CompareError> {
+    if case.flight.is_none() {
+        return Err(not_a_flight(case));
+    }
+    let cmp = Comparison::new(
+        scenario,
+        case,
+        &Subject::with_columns(subject.name, &subject.flight.trajectory, subject.columns),
+        &Subject::with_columns(
+            reference.name,
+            &reference.flight.trajectory,
+            reference.columns,
+        ),
+        free_flight,
+    )?;
+    let mut v = cmp.verdict(bars)?;
+    v.lines.extend(flight_lines(
+        scenario,
+        case,
+        subject,
+        reference,
+        &cmp.pulse_windows(),
+        bars,
+    )?);
+    Ok(v)
 }
 
 /// Two trajectories of one case brought onto the rows they are compared on (see the
@@ -338,6 +379,34 @@ impl<'a> Comparison<'a> {
         &self.grid
     }
 
+    /// Model E: the longest stop time constant of the case's IPS (the heaviest one's) and
+    /// the event step, s.
+    fn pulse_scales(&self) -> (f64, f64) {
+        let s = self.scenario.for_case(self.case);
+        let m_max = (0..s.ips.count)
+            .map(|k| s.ips.mass_of(k))
+            .fold(0.0, f64::max);
+        let tau = (m_max / s.expand.stop_stiffness_n_per_m).sqrt();
+        let h_e = self.case.event_step_s.unwrap_or(self.case.output_step_s);
+        (tau, h_e)
+    }
+
+    /// Model E: the time windows of both files' stop pulses, merged (where the loads jump
+    /// and the satellite's rate turns within a millisecond, so that a difference there
+    /// measures the onset shift); empty for model U, or when neither file holds IPS states.
+    pub fn pulse_windows(&self) -> Vec<(f64, f64)> {
+        if self.case.model != ModelKind::Expand || self.pulses.iter().all(Option::is_none) {
+            return Vec::new();
+        }
+        let (tau, h_e) = self.pulse_scales();
+        pulse_windows(
+            self.pulses[0].as_deref().unwrap_or(&[]),
+            self.pulses[1].as_deref().unwrap_or(&[]),
+            tau,
+            h_e,
+        )
+    }
+
     /// The verdict table against `bars`.
     pub fn verdict(&self, bars: &Bars) -> Result<VerdictTable, CompareError> {
         let (subject, reference) = (&self.subject, &self.reference);
@@ -366,13 +435,7 @@ impl<'a> Comparison<'a> {
                 lines.push(hinge_line(subject, reference, &self.grid, bars)?);
             }
             ModelKind::Expand => {
-                // The longest stop time constant of the case's IPS (the heaviest one).
-                let s = self.scenario.for_case(self.case);
-                let m_max = (0..s.ips.count)
-                    .map(|k| s.ips.mass_of(k))
-                    .fold(0.0, f64::max);
-                let tau = (m_max / s.expand.stop_stiffness_n_per_m).sqrt();
-                let h_e = self.case.event_step_s.unwrap_or(self.case.output_step_s);
+                let (tau, h_e) = self.pulse_scales();
                 if let Some(e) = &self.too_coarse {
                     return Err(e.clone());
                 }

@@ -159,6 +159,11 @@ pub(crate) fn loads(
     (fd, md, energy_j)
 }
 
+/// Spring potential of every IPS locked at its stowed pose, J.
+pub(crate) fn stowed_energy_j(model: &ExpandModel) -> f64 {
+    (0..model.n).map(|k| locked_energy_j(model, k)).sum()
+}
+
 /// Spring potential of a locked IPS (Δ = (stowed − anchor) in B0, θ = 0).
 fn locked_energy_j(model: &ExpandModel, k: usize) -> f64 {
     let d = model.stowed_m[k] - model.anchor_m[k];

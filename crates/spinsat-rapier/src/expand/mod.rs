@@ -31,5 +31,6 @@ mod sim;
 mod step;
 mod tie;
 
+pub(crate) use law::stowed_energy_j;
 pub(crate) use pair::{GivenRows, deliver, points_to_samples};
 pub(crate) use run::run;

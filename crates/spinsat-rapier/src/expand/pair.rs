@@ -4,9 +4,9 @@
 //! event e at t_j,e = t_e + c_e h_j + O(h²). So the event instants extrapolate like any other
 //! quantity, t*_e = (r t_fine,e − t_coarse,e)/(r − 1). The states are extrapolated *aligned*
 //! on the events: each run's time is mapped onto the extrapolated time by a piecewise-linear
-//! shift s_j(t*) that is 0 at t = 0, at every release (a hard stop, exact in both runs) and
-//! at the end, and t_j,e − t*_e at every stop event e; a row at t* combines run j evaluated
-//! at t* + s_j(t*):
+//! shift s_j(t*) that is 0 at the run's start (t = 0, or a flight's deployment), at every
+//! release (a hard stop, exact in both runs) and at the end, and t_j,e − t*_e at every stop
+//! event e; a row at t* combines run j evaluated at t* + s_j(t*):
 //!
 //!   x*(t*) = (r x_fine(t* + s_fine(t*)) − x_coarse(t* + s_coarse(t*))) / (r − 1).
 //!
@@ -71,13 +71,13 @@ pub(crate) fn align(
     ratio: f64,
 ) -> Option<Alignment> {
     let n = model.n;
-    let end_s = fine.end_s;
-    let mut nodes: Vec<[f64; 3]> = vec![[0.0; 3], [end_s; 3]];
+    let (start_s, end_s) = (model.start_s, fine.end_s);
+    let mut nodes: Vec<[f64; 3]> = vec![[start_s; 3], [end_s; 3]];
     nodes.extend(
         model
             .release_s
             .iter()
-            .filter(|&&t| t > 0.0 && t < end_s)
+            .filter(|&&t| t > start_s && t < end_s)
             .map(|&t| [t; 3]),
     );
     let mut events = Vec::new();
@@ -345,7 +345,11 @@ pub(crate) fn deliver(
             .filter(|e| e.tightening)
             .map(|e| e.t_s)
             .collect();
-        rows(case, &model.release_s, &tightenings, run.dt_s)
+        let mut rows = rows(case, &model.release_s, &tightenings, run.dt_s);
+        // A run that starts later (a flight's deployment) has the rows from its start.
+        let tol = Clock::new(run.dt_s).tol_at(model.start_s);
+        rows.retain(|&t| t >= model.start_s - tol);
+        rows
     };
     // (evaluation instants, the rows' instants)
     let times = |events: &[StopEvent]| match &given {

@@ -109,7 +109,7 @@ impl<'m, 'p> Stepper<'m, 'p> {
             },
             pulse_window_s: model.stop_pulse_window_s(),
             end_s,
-            t_s: 0.0,
+            t_s: model.start_s,
             pulse_until_s: vec![f64::NEG_INFINITY; model.n],
             open_pulse: vec![None; model.n],
             events: Vec::new(),
