@@ -5,7 +5,9 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn spinsat(dir: &Path, args: &[&str]) -> Output {
+/// `spinsat` run in `dir` as a batch job would, outside any array job (shared with
+/// `study_size`).
+pub(crate) fn spinsat(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_spinsat"))
         .args(args)
         .current_dir(dir)
@@ -17,7 +19,7 @@ fn spinsat(dir: &Path, args: &[&str]) -> Output {
         .expect("the spinsat binary runs")
 }
 
-fn text(b: &[u8]) -> String {
+pub(crate) fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 

@@ -4,23 +4,9 @@
 //! it fits runs and writes its folder.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn spinsat(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spinsat"))
-        .args(args)
-        .current_dir(dir)
-        .env("CI", "true")
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("JOB_COMPLETION_INDEX")
-        .env_remove("AWS_BATCH_JOB_ARRAY_INDEX")
-        .output()
-        .expect("the spinsat binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use crate::studies::{spinsat, text};
 
 /// A 0.3 s deployment keeps each run to milliseconds.
 const SHORT: &str = "case[unfold-te0.01].end_s=0.3";
