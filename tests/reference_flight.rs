@@ -133,8 +133,8 @@ fn flight_verdict(
     .unwrap()
 }
 
-/// The flight of model U through its stages — covers separating, the deployment, 2.5 s of
-/// free flight — passes the flight's default verdict against the reference (θ, the spin
+/// The flight of model U through its stages — covers separating, the deployment from
+/// 1.5 s, free flight to 4 s — passes the flight's default verdict against the reference (θ, the spin
 /// rate, each departed cover's CoM velocity and rate besides the case's measures); the two
 /// wrong flight models fail it on the measures their error moves (`m_c-impulse`: the
 /// covers' velocity, 640× its bar, while every case measure passes; `cover-mass`: the
