@@ -666,7 +666,10 @@ fn cli_the_whole_report_on_one_thread_is_the_committed_one() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let committed = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/reports"));
-    let (ours, theirs) = (files_under(&dir.path().join("r")), files_under(committed));
+    let (ours, theirs) = (
+        crate::shared::files_under(&dir.path().join("r")),
+        crate::shared::files_under(committed),
+    );
     let differing: Vec<&String> = ours
         .iter()
         .filter(|p| {
@@ -678,22 +681,4 @@ fn cli_the_whole_report_on_one_thread_is_the_committed_one() {
         ours == theirs && differing.is_empty(),
         "reports/ differs from a one-thread run: files {ours:?} against {theirs:?}, differing {differing:?}"
     );
-}
-
-/// The files under `dir`, relative, sorted.
-fn files_under(dir: &Path) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if let Ok(rel) = p.strip_prefix(dir) {
-                out.push(rel.display().to_string());
-            }
-        }
-    }
-    out.sort();
-    out
 }

@@ -264,29 +264,13 @@ fn report_in_the_repository_is_fresh() {
             _ => stale.push(f.path.display().to_string()),
         }
     }
-    let on_disk = walk(dir);
+    let on_disk = crate::shared::files_under(dir);
     let expected: Vec<String> = files.iter().map(|f| f.path.display().to_string()).collect();
     let extra: Vec<&String> = on_disk.iter().filter(|p| !expected.contains(p)).collect();
     assert!(
         stale.is_empty() && extra.is_empty(),
         "reports/ is stale (run `cargo run --release -- report`): differing {stale:?}, extra {extra:?}"
     );
-}
-
-fn walk(dir: &Path) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if let Ok(rel) = p.strip_prefix(dir) {
-                out.push(rel.display().to_string());
-            }
-        }
-    }
-    out
 }
 
 /// Off-nominal IPS (`[[case.ips]]`): a stuck one, a late one, another mass, spring and

@@ -67,3 +67,21 @@ pub(crate) fn reference_golden(case: &Case) -> &'static Trajectory {
                 .unwrap_or_else(|e| panic!("{e} (make it with `spinsat golden`)"))
         })
 }
+
+/// The files under `dir`, relative, sorted.
+pub(crate) fn files_under(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if let Ok(rel) = p.strip_prefix(dir) {
+                out.push(rel.display().to_string());
+            }
+        }
+    }
+    out.sort();
+    out
+}
