@@ -16,12 +16,15 @@ pub const ENERGY_SINK_TOML: &str = include_str!("../fixtures/energy-sink.toml");
 pub const ENERGY_SINK_NAME: &str = "fixtures/energy-sink.toml";
 
 /// The integration settings of a flight: model U at the default tolerance; model E, whose
-/// taut stiff ties make a minute of flight the expensive part, at rtol 1e-8 (its global
-/// error 10–100× below the tolerance, docs/physics.md §8).
+/// taut stiff ties make a minute of flight the expensive part, with Radau IIA at rtol
+/// 1e-12 and steps of up to 5 ms (docs/physics.md §8; docs/work-precision.md: its verdict
+/// measures against a tight solution a hundred times and more within the bars, 25× less
+/// work than Dormand–Prince at the same rtol; ΔH within 1e-11 of |H| instead of the
+/// default's 1e-12, which its 0.2 ms steps buy).
 pub fn flight_settings(model: ModelKind) -> Settings {
     match model {
         ModelKind::Unfold => Settings::default(),
-        ModelKind::Expand => Settings::adaptive(1e-8, 1e-9),
+        ModelKind::Expand => Settings::implicit(1e-12, 1e-13),
     }
 }
 
@@ -77,7 +80,10 @@ pub fn flight_study(scenario: &Scenario) -> Result<FlightStudy> {
     let sink = || -> Result<SinkRun> {
         let s = Scenario::from_toml_str(ENERGY_SINK_TOML, ENERGY_SINK_NAME)?;
         let case = s.cases[0].clone();
-        let trajectory = simulate(&s, &case, Model::Coupled, &Settings::adaptive(1e-10, 1e-11))
+        // Model E's ninety seconds of flight: the flights' settings (docs/work-precision.md,
+        // "energy sink": e_ω within 1.2e-11 of a tight solution, against 2.3e-12 for
+        // Dormand–Prince at rtol 1e-10, at half its cost).
+        let trajectory = simulate(&s, &case, Model::Coupled, &flight_settings(case.model))
             .with_context(|| format!("coupled model, {ENERGY_SINK_NAME}"))?;
         let a = asymmetry(&s, &case, &trajectory, None)?;
         let i = a.t_s.partition_point(|&t| t < 2.0);

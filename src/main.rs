@@ -153,7 +153,7 @@ struct CheckArgs {
     dir: Option<PathBuf>,
     /// Largest relative difference that passes (per column group, relative to the
     /// group's largest magnitude in the golden).
-    #[arg(long, value_name = "X", default_value_t = 1e-9)]
+    #[arg(long, value_name = "X", default_value = "1e-9")]
     tolerance: f64,
     #[command(flatten)]
     fixture: FixtureArg,
@@ -212,6 +212,14 @@ struct FixtureArg {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Dormand–Prince 5(4), explicit, in inertial coordinates.
+    Dopri5,
+    /// Radau IIA of order 5, implicit, model E in the satellite's frame (the stiff tie).
+    Radau5,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
 enum ModelArg {
     /// The exact Newton–Euler model (hinge or spring connections, constraint forces
     /// eliminated).
@@ -237,10 +245,14 @@ struct RunArgs {
     /// failure no file is created and an existing one is left untouched.
     #[arg(long, value_name = "OUT")]
     csv: PathBuf,
-    /// Relative tolerance of the adaptive Dormand–Prince integrator (analytic models;
-    /// the absolute tolerance is a tenth of it).
-    #[arg(long, value_name = "TOL", default_value_t = 1e-12)]
-    rtol: f64,
+    /// Integrator of the analytic models. Default: radau5 for a model-E flight, dopri5
+    /// for every other case (docs/performance.md, "Model E's integrator").
+    #[arg(long, value_enum, value_name = "METHOD")]
+    method: Option<MethodArg>,
+    /// Relative tolerance of the adaptive integrator (analytic models; the absolute
+    /// tolerance is a tenth of it). [default: 1e-12]
+    #[arg(long, value_name = "TOL")]
+    rtol: Option<f64>,
     /// Integrate with fixed-step RK4 at this step (s) instead of the adaptive method.
     #[arg(long, value_name = "S")]
     rk4_step_s: Option<f64>,
@@ -305,9 +317,9 @@ fn run(args: RunArgs) -> Result<()> {
         ModelArg::Reference => return run_reference(&scenario, case, &args),
     };
     if case.is_flight() {
-        return flight_cmd::run(&scenario, case, model, &args.csv, settings_of(&args)?);
+        return flight_cmd::run(&scenario, case, model, &args.csv, settings_of(&args, case)?);
     }
-    let settings = settings_of(&args)?;
+    let settings = settings_of(&args, case)?;
     spinsat::preflight::check_disk(&scenario, case, &args.csv, 1.0)?;
     let writing = || format!("writing {}", args.csv.display());
     let mut csv = spinsat_scenario::CsvStream::create(&args.csv).with_context(writing)?;
@@ -366,10 +378,21 @@ fn run(args: RunArgs) -> Result<()> {
 }
 
 /// The analytic models' settings from `run`'s options.
-fn settings_of(args: &RunArgs) -> Result<spinsat_newton_euler::Settings> {
-    let mut settings = match args.rk4_step_s {
-        Some(h) => spinsat_newton_euler::Settings::rk4(h),
-        None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
+fn settings_of(
+    args: &RunArgs,
+    case: &spinsat_scenario::Case,
+) -> Result<spinsat_newton_euler::Settings> {
+    use spinsat_newton_euler::Settings;
+    let default = Settings::default_for(case);
+    let rtol = args.rtol.unwrap_or(default.method.rtol().unwrap_or(1e-12));
+    let mut settings = match (args.rk4_step_s, args.method) {
+        (Some(h), _) => Settings::rk4(h),
+        (None, Some(MethodArg::Dopri5)) => Settings::adaptive(rtol, rtol * 0.1),
+        (None, Some(MethodArg::Radau5)) => Settings::implicit(rtol, rtol * 0.1),
+        (None, None) => match default.method {
+            spinsat_newton_euler::Method::Radau5 { .. } => Settings::implicit(rtol, rtol * 0.1),
+            _ => Settings::adaptive(rtol, rtol * 0.1),
+        },
     };
     settings.budget.max_steps = args.max_steps;
     settings.budget.timeout = Some(timeout(args.timeout)?);

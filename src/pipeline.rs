@@ -247,6 +247,16 @@ fn analytic_settings_text(settings: &Settings) -> String {
         spinsat_newton_euler::Method::Rk4 { step_s } => {
             format!("classical RK4, step {} s", sig(step_s))
         }
+        spinsat_newton_euler::Method::Radau5 {
+            rtol,
+            atol,
+            max_step_s,
+        } => format!(
+            "adaptive Radau IIA order 5 (implicit), rtol {}, atol {}, max step {} s, model E in the satellite's frame",
+            sig(rtol),
+            sig(atol),
+            sig(max_step_s)
+        ),
     };
     format!("{method}; releases as hard stops, stop tightening/slackening located as events")
 }

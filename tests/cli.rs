@@ -617,8 +617,13 @@ fn cli_a_pathological_fixture_ends_with_the_time_and_the_body_never_a_hang() {
         );
         assert_eq!(o.status.code(), Some(2), "{model}: {}", stderr(&o));
         let err = stderr(&o);
+        // The four IPS tighten at the same instant: which one the message names is the
+        // integrator's (Dormand–Prince's error estimate picks ips1, Radau IIA's ips3).
         assert!(
-            err.contains("ips1") || err.contains("stability"),
+            ["ips1", "ips2", "ips3", "ips4"]
+                .iter()
+                .any(|b| err.contains(b))
+                || err.contains("stability"),
             "{model}: {err}"
         );
         assert!(!p.join("x.csv").exists());

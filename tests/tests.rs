@@ -6,6 +6,7 @@ mod cli;
 mod flight;
 mod fuzz;
 mod golden;
+mod integrators;
 mod latch;
 mod reference;
 mod reference_flight;

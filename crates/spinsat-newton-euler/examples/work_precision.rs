@@ -1,6 +1,7 @@
 //! Work–precision of the integrators on the paper's cases: for each coupled case and each
 //! setting, the final-state error against a rtol = 1e-14 run and the work counters
-//! (accepted steps, rejected steps, derivative evaluations, located events).
+//! (accepted steps, rejected steps, derivative evaluations — Jacobians included — and
+//! located events). Radau IIA runs model E in the satellite's frame (docs/physics.md §8).
 //!
 //! `cargo run --release -p spinsat-newton-euler --example work_precision [case…]`
 //!
@@ -54,6 +55,12 @@ fn main() {
                 )
             })
             .collect();
+        settings.extend([1e-6, 1e-8, 1e-10, 1e-12].iter().map(|&r| {
+            (
+                format!("radau5 rtol {r:e}"),
+                Settings::implicit(r, r / 10.0),
+            )
+        }));
         let rk4: &[f64] = if case.name.starts_with("unfold") {
             &[4e-3, 2e-3, 1e-3, 5e-4]
         } else {

@@ -450,6 +450,22 @@ impl HybridSystem for Expand {
         body_name(i / BODY)
     }
 
+    fn settling_s(&self) -> f64 {
+        // A tie's pulse: the stop on the lightest IPS rings at ω = √(k/m) (7.1e3 rad/s,
+        // critically damped, on the default fixture): 15/ω brings a critically damped
+        // transient to (1 + 15)e⁻¹⁵ ≈ 5e-6 of its start (2.1 ms here).
+        let m = self.mk.iter().copied().fold(f64::INFINITY, f64::min);
+        if self.k_stop > 0.0 && m.is_finite() {
+            15.0 / (self.k_stop / m).sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    fn jacobian_bodies(&self) -> Vec<(usize, usize)> {
+        (0..=self.n).map(|b| (BODY * b, BODY)).collect()
+    }
+
     fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError> {
         for b in 0..=self.n {
             let i = BODY * b;
@@ -534,6 +550,17 @@ impl Deploy for Expand {
             self.attach(&mut y, k);
         }
         y
+    }
+
+    fn link_response(&self, k: usize) -> Option<[f64; 6]> {
+        // The satellite's unknowns solve M x = Σ_k (connection loads) + terms of no IPS,
+        // M constant between releases: each connection's share is M⁻¹ of its loads.
+        let l = self.links[k].as_ref()?;
+        let x = self
+            .locked_factor
+            .as_ref()?
+            .solve(&stack(&l.sat_force_b0, &l.sat_torque_b0));
+        Some([x[0], x[1], x[2], x[3], x[4], x[5]])
     }
 
     fn release(&mut self, k: usize, y: &mut [f64]) {

@@ -195,6 +195,18 @@ impl<S: Carrier> HybridSystem for Flight<S> {
         Ok(())
     }
 
+    fn jacobian_bodies(&self) -> Vec<(usize, usize)> {
+        let mut bodies = self.inner.jacobian_bodies();
+        if !bodies.is_empty() {
+            bodies.extend((0..self.m()).map(|c| (self.slot(c), BODY)));
+        }
+        bodies
+    }
+
+    fn settling_s(&self) -> f64 {
+        self.inner.settling_s()
+    }
+
     fn component_body(&self, i: usize) -> String {
         if i < self.n_in {
             self.inner.component_body(i)
@@ -218,6 +230,10 @@ impl<S: Carrier> Deploy for Flight<S> {
         let mut y = self.inner.initial_state(s);
         y.resize(self.dim(), 0.0);
         y
+    }
+
+    fn link_response(&self, k: usize) -> Option<[f64; 6]> {
+        self.inner.link_response(k)
     }
 
     fn release(&mut self, k: usize, y: &mut [f64]) {

@@ -29,6 +29,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod corotating;
 mod covers;
 mod expand;
 mod flight;
@@ -43,6 +44,7 @@ use spinsat_scenario::{
     BodyState, Case, FlightTrajectory, ModelKind, Sample, Scenario, Trajectory,
 };
 
+use corotating::Corotating;
 use covers::Covers;
 pub use flight::Separation;
 use flight::{Carrier, Flight};
@@ -141,6 +143,31 @@ impl Settings {
             budget: Budget::default(),
         }
     }
+
+    /// The default settings of a case (docs/performance.md, "Model E's integrator"): a
+    /// model-E flight with Radau IIA 5 at rtol 1e-12, atol 1e-13, steps up to 5 ms (its
+    /// ties stay taut for most of a minute: 25× less work than Dormand–Prince at the same
+    /// rtol); every other case with Dormand–Prince 5(4) at rtol 1e-12 ([`Settings::default`]),
+    /// where a deployment's stop pulses, which the implicit method leaves to Dormand–Prince
+    /// anyway, are most of the work, and which keeps the audit's P and H to round-off.
+    pub fn default_for(case: &Case) -> Settings {
+        match (case.model, case.is_flight()) {
+            (ModelKind::Expand, true) => Settings::implicit(1e-12, 1e-13),
+            _ => Settings::default(),
+        }
+    }
+
+    /// Adaptive Radau IIA of order 5 (implicit) with the given tolerances.
+    pub fn implicit(rtol: f64, atol: f64) -> Settings {
+        Settings {
+            method: Method::Radau5 {
+                rtol,
+                atol,
+                max_step_s: 5e-3,
+            },
+            budget: Budget::default(),
+        }
+    }
 }
 
 /// A simulation that could not run or did not finish.
@@ -178,6 +205,20 @@ pub enum SimError {
         h_s: f64,
         /// The least step allowed at `t_s` ([`Budget::min_step_rel`] × max(1 s, t)), s.
         min_s: f64,
+        /// The body whose state the error estimate is largest in.
+        body: String,
+    },
+    /// The implicit method could not solve its stage equations on the step that ends on a
+    /// located event (its Newton iterations diverged from every start).
+    #[error(
+        "t = {} s: the implicit method's iterations do not converge on the {} s step to the event at {} s (in {body}); run with --method dopri5",
+        secs(*t_s), num(*h_s), secs(*t_s + *h_s)
+    )]
+    EventStep {
+        /// Start of the step, s.
+        t_s: f64,
+        /// Its length, s.
+        h_s: f64,
         /// The body whose state the error estimate is largest in.
         body: String,
     },
@@ -353,6 +394,8 @@ fn run_any(
         releases: &releases,
         settings,
         keep,
+        corotating: case.model == ModelKind::Expand
+            && matches!(settings.method, Method::Radau5 { .. }),
     };
     match case.model {
         ModelKind::Unfold => {
@@ -370,9 +413,29 @@ struct Drive<'a> {
     releases: &'a [f64],
     settings: &'a Settings,
     keep: bool,
+    /// Integrate in the satellite's frame (model E with the implicit method).
+    corotating: bool,
 }
 
 impl Drive<'_> {
+    fn run<S: record::Deploy>(
+        &self,
+        sys: &mut S,
+        separations: &[f64],
+        sink: &mut dyn FnMut(&[Sample]),
+    ) -> Result<(Trajectory, usize, Stats), SimError> {
+        record::run_case(
+            sys,
+            self.scenario,
+            self.case,
+            self.releases,
+            separations,
+            self.settings,
+            self.keep,
+            sink,
+        )
+    }
+
     fn go<S: Carrier>(
         &self,
         mut sys: S,
@@ -381,30 +444,26 @@ impl Drive<'_> {
         let (s, c) = (self.scenario, self.case);
         match &c.flight {
             Some(plan) => {
-                let mut f = Flight::new(sys, Covers::of(s, c));
-                let (t, n, stats) = record::run_case(
-                    &mut f,
-                    s,
-                    c,
-                    self.releases,
-                    &plan.separation_s,
-                    self.settings,
-                    self.keep,
-                    sink,
-                )?;
+                let f = Flight::new(sys, Covers::of(s, c));
+                let stops = &plan.separation_s;
+                let (t, n, stats, f) = if self.corotating {
+                    let mut w = Corotating::new(f, s.ips.count);
+                    let (t, n, stats) = self.run(&mut w, stops, sink)?;
+                    (t, n, stats, w.inner)
+                } else {
+                    let mut f = f;
+                    let (t, n, stats) = self.run(&mut f, stops, sink)?;
+                    (t, n, stats, f)
+                };
                 Ok((t, n, stats, Some((f.rows, f.separations))))
             }
+            None if self.corotating => {
+                let mut w = Corotating::new(sys, s.ips.count);
+                let (t, n, stats) = self.run(&mut w, &[], sink)?;
+                Ok((t, n, stats, None))
+            }
             None => {
-                let (t, n, stats) = record::run_case(
-                    &mut sys,
-                    s,
-                    c,
-                    self.releases,
-                    &[],
-                    self.settings,
-                    self.keep,
-                    sink,
-                )?;
+                let (t, n, stats) = self.run(&mut sys, &[], sink)?;
                 Ok((t, n, stats, None))
             }
         }
@@ -420,6 +479,11 @@ fn check_settings(settings: &Settings) -> Result<(), SimError> {
             }
         }
         Method::Dopri5 {
+            rtol,
+            atol,
+            max_step_s,
+        }
+        | Method::Radau5 {
             rtol,
             atol,
             max_step_s,

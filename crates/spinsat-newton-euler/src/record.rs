@@ -28,6 +28,12 @@ pub trait Deploy: HybridSystem + Sampler {
     /// Cover c of a flight separates (docs/physics.md §11); a model without covers has
     /// none.
     fn separate(&mut self, _c: usize, _t: f64, _y: &mut [f64]) {}
+    /// The satellite's acceleration (R0ᵀv̇0, ω̇0) due to IPS k's connection alone, at the
+    /// last derivative evaluation; None where the model has no such split (model U) or
+    /// the IPS is stowed.
+    fn link_response(&self, _k: usize) -> Option<[f64; 6]> {
+        None
+    }
 }
 
 /// The requested output instants: the case's base grid i·h (generated as it is served, so

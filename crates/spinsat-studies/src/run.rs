@@ -52,6 +52,7 @@ impl Engine {
                     spinsat_newton_euler::Method::Rk4 { step_s } => {
                         format!("RK4, step {step_s:e} s")
                     }
+                    m @ spinsat_newton_euler::Method::Radau5 { .. } => m.describe(),
                 }
             }
             Engine::Reference(r) => format!(

@@ -1,6 +1,7 @@
 //! The driver: steps from stop to stop, locates events on the step's interpolant, redoes
 //! the step to end on them, and serves the output instants.
 
+use super::radau::{Radau, Trial};
 use super::tableau::{
     Interp, Work, dopri_dense, dopri_step, hermite_dense, initial_step, interpolate, rk4_step,
 };
@@ -126,6 +127,11 @@ struct Driver<'a, S, O> {
     method: Method,
     /// Stages, interpolant and switching-function scratch.
     w: Work,
+    /// The implicit method's Jacobian, factors and step history (Radau IIA only).
+    radau: Option<Box<Radau>>,
+    /// Radau IIA mode: the steps are Dormand–Prince's until this time, the system's
+    /// settling time after the last event or stop ([`HybridSystem::settling_s`]).
+    explicit_until: f64,
     stats: Stats,
     /// Current time, s.
     t: f64,
@@ -155,6 +161,11 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
             out,
             method,
             w: Work::new(n, m),
+            radau: match method {
+                Method::Radau5 { rtol, atol, .. } => Some(Box::new(Radau::new(n, rtol, atol))),
+                _ => None,
+            },
+            explicit_until: f64::NEG_INFINITY,
             stats: Stats::default(),
             t: t0,
             f1: vec![0.0; n],
@@ -173,7 +184,11 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
     fn restart(&mut self, y: &[f64]) {
         self.sys.deriv(self.t, y, &mut self.w.k[0]);
         self.stats.evals += 1;
-        if let Method::Dopri5 { rtol, atol, .. } = self.method {
+        if let Some(r) = self.radau.as_mut() {
+            r.restart();
+            self.explicit_until = self.t + self.sys.settling_s();
+        }
+        if let Method::Dopri5 { rtol, atol, .. } | Method::Radau5 { rtol, atol, .. } = self.method {
             self.h_adapt = initial_step(
                 self.sys,
                 &mut self.w,
@@ -259,58 +274,113 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
                 rtol,
                 atol,
                 max_step_s,
-            } => {
+            } => self.attempt_dopri(y, remaining, rtol, atol, max_step_s),
+            Method::Radau5 {
+                rtol,
+                atol,
+                max_step_s,
+            } if self.t < self.explicit_until => {
+                self.attempt_dopri(y, remaining, rtol, atol, max_step_s)
+            }
+            Method::Radau5 { max_step_s, .. } => {
                 let mut h = self.h_adapt.min(max_step_s).min(remaining);
                 if remaining - h < 1e-9 * h {
                     h = remaining;
                 }
                 let h_min = self.budget.min_step_rel * t.abs().max(1.0);
-                if !(h >= h_min || h == remaining) {
-                    // The step the method asks for has collapsed (an infinite or absurdly
-                    // large derivative): no progress is possible.
-                    return Err(SimError::StepTooSmall {
-                        t_s: t,
-                        h_s: h,
-                        min_s: h_min,
-                        body: self.sys.component_body(w.worst),
-                    });
-                }
+                let radau = self.radau.as_mut().expect("Radau state for Radau5");
                 loop {
-                    let err = dopri_step(self.sys, w, t, y, h, rtol, atol);
-                    self.stats.evals += 6;
-                    let fac = if err == 0.0 {
-                        5.0
-                    } else {
-                        (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-                    };
-                    if err <= 1.0 {
-                        self.h_adapt = h * fac;
-                        break;
-                    }
-                    if !err.is_finite() {
-                        h *= 0.1;
-                    } else {
-                        h *= fac.min(1.0);
-                    }
-                    self.stats.rejected += 1;
-                    if h < h_min {
-                        self.sys.check(t, &w.y1)?;
+                    if !(h >= h_min || h == remaining) {
+                        self.sys.check(t, y)?;
                         return Err(SimError::StepTooSmall {
                             t_s: t,
                             h_s: h,
                             min_s: h_min,
-                            body: self.sys.component_body(w.worst),
+                            body: self.sys.component_body(radau.worst),
                         });
                     }
-                    if (self.stats.steps + self.stats.rejected) as u64 >= self.budget.max_steps {
-                        return Err(self.over_budget("max_steps"));
+                    match radau.trial(self.sys, w, t, y, h, &mut self.stats) {
+                        Trial::Accepted { h_next } => {
+                            self.h_adapt = h_next;
+                            break;
+                        }
+                        Trial::Retry { h: h_retry } => {
+                            h = h_retry.min(remaining);
+                            self.stats.rejected += 1;
+                            if (self.stats.steps + self.stats.rejected) as u64
+                                >= self.budget.max_steps
+                            {
+                                return Err(self.over_budget("max_steps"));
+                            }
+                        }
                     }
                 }
-                dopri_dense(w, y, h);
-                self.f1.copy_from_slice(&w.k[6]);
-                Ok((h, Interp::Dopri))
+                self.sys.deriv(t + h, &w.y1, &mut self.f1);
+                self.stats.evals += 1;
+                Ok((h, Interp::Radau))
             }
         }
+    }
+
+    /// One accepted Dormand–Prince step from (t, y) (see [`Driver::attempt`]).
+    fn attempt_dopri(
+        &mut self,
+        y: &[f64],
+        remaining: f64,
+        rtol: f64,
+        atol: f64,
+        max_step_s: f64,
+    ) -> Result<(f64, Interp), SimError> {
+        let (t, w) = (self.t, &mut self.w);
+        let mut h = self.h_adapt.min(max_step_s).min(remaining);
+        if remaining - h < 1e-9 * h {
+            h = remaining;
+        }
+        let h_min = self.budget.min_step_rel * t.abs().max(1.0);
+        if !(h >= h_min || h == remaining) {
+            // The step the method asks for has collapsed (an infinite or absurdly
+            // large derivative): no progress is possible.
+            return Err(SimError::StepTooSmall {
+                t_s: t,
+                h_s: h,
+                min_s: h_min,
+                body: self.sys.component_body(w.worst),
+            });
+        }
+        loop {
+            let err = dopri_step(self.sys, w, t, y, h, rtol, atol);
+            self.stats.evals += 6;
+            let fac = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                self.h_adapt = h * fac;
+                break;
+            }
+            if !err.is_finite() {
+                h *= 0.1;
+            } else {
+                h *= fac.min(1.0);
+            }
+            self.stats.rejected += 1;
+            if h < h_min {
+                self.sys.check(t, &w.y1)?;
+                return Err(SimError::StepTooSmall {
+                    t_s: t,
+                    h_s: h,
+                    min_s: h_min,
+                    body: self.sys.component_body(w.worst),
+                });
+            }
+            if (self.stats.steps + self.stats.rejected) as u64 >= self.budget.max_steps {
+                return Err(self.over_budget("max_steps"));
+            }
+        }
+        dopri_dense(w, y, h);
+        self.f1.copy_from_slice(&w.k[6]);
+        Ok((h, Interp::Dopri))
     }
 
     /// Count a step against the budget: the step count, and every 1024 steps the clock.
@@ -380,26 +450,73 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
         let (t_ev, i_ev) = (best.0.min(t_new), best.1);
         if t_ev < t_new {
             // Redo the step so that it ends exactly at the event.
-            let h_ev = t_ev - t;
-            match self.method {
-                Method::Rk4 { .. } => {
+            let mut t_ev = t_ev;
+            match (self.method, kind) {
+                (Method::Rk4 { .. }, _) => {
+                    let h_ev = t_ev - t;
                     rk4_step(self.sys, &mut self.w, t, y, h_ev);
                     self.sys.deriv(t_ev, &self.w.y1, &mut self.f1);
                     self.stats.evals += 4;
                     hermite_dense(&mut self.w, y, h_ev, &self.f1);
                 }
-                Method::Dopri5 { rtol, atol, .. } => {
+                (
+                    Method::Dopri5 { rtol, atol, .. } | Method::Radau5 { rtol, atol, .. },
+                    Interp::Dopri,
+                ) => {
+                    let h_ev = t_ev - t;
                     let _ = dopri_step(self.sys, &mut self.w, t, y, h_ev, rtol, atol);
                     self.stats.evals += 6;
                     dopri_dense(&mut self.w, y, h_ev);
                 }
+                (_, _) => t_ev = self.radau_event(y, h, i_ev, t_ev)?,
             }
+            let h_ev = t_ev - t;
             self.emit(y, kind, t_ev, h_ev, false)?;
             Ok((t_ev, Some(i_ev)))
         } else {
             self.emit(y, kind, t_new, h, false)?;
             Ok((t_new, Some(i_ev)))
         }
+    }
+
+    /// Radau IIA: the event of switching function `i` in the accepted step [t, t + h],
+    /// located on the states of steps redone to end at each trial instant (regula falsi,
+    /// Illinois), starting from `guess`, the root on the step's collocation polynomial.
+    /// That polynomial is of order 3 only, and on a long implicit step its root can be
+    /// 1e-4 s off; the step's end states are of order 5. Ends with the redone step ending
+    /// at the returned instant, on the negative side, as the interpolant's root is.
+    fn radau_event(&mut self, y: &[f64], h: f64, i: usize, guess: f64) -> Result<f64, SimError> {
+        let t = self.t;
+        let mut br = Bracket::new(t, self.w.g0[i], t + h, self.w.g1[i]);
+        let (mut c, mut at) = (guess, f64::NAN);
+        for _ in 0..40 {
+            let gc = self.redo_to(y, c, i)?;
+            at = c;
+            br.update(c, gc);
+            if br.b - br.a <= 1e-13 * br.b.abs().max(1.0) {
+                break;
+            }
+            c = br.next();
+        }
+        if at != br.b {
+            self.redo_to(y, br.b, i)?;
+        }
+        Ok(br.b)
+    }
+
+    /// Redo the Radau step from (t, y) to end at `tau`; switching function `i` there.
+    fn redo_to(&mut self, y: &[f64], tau: f64, i: usize) -> Result<f64, SimError> {
+        let t = self.t;
+        let radau = self.radau.as_mut().expect("Radau state for Radau5");
+        if !radau.redo(self.sys, &mut self.w, t, y, tau - t, &mut self.stats) {
+            return Err(SimError::EventStep {
+                t_s: t,
+                h_s: tau - t,
+                body: self.sys.component_body(radau.worst),
+            });
+        }
+        self.sys.switches(tau, &self.w.y1, &mut self.groot);
+        Ok(self.groot[i])
     }
 
     /// Serve every output instant ≤ t1: those strictly inside the last step (from t over
@@ -438,42 +555,73 @@ impl<'a, S: HybridSystem, O: Output<S>> Driver<'a, S, O> {
             sys.switches(t, yint, g);
             g[i]
         };
-        let (mut a, mut b) = (t0, t0 + h);
-        let mut ga = w.g0[i].max(0.0);
-        let mut gb = w.g1[i];
-        if ga == 0.0 {
-            // The function sits on zero at the step start (the previous event): search
-            // from just after it.
-            ga = f64::MIN_POSITIVE;
-        }
-        let mut side = 0;
+        let mut br = Bracket::new(t0, w.g0[i], t0 + h, w.g1[i]);
         for _ in 0..200 {
-            if (b - a) <= 1e-15 * b.abs().max(1.0) {
+            if (br.b - br.a) <= 1e-15 * br.b.abs().max(1.0) {
                 break;
             }
-            let c = (a * gb - b * ga) / (gb - ga);
-            let c = if c.is_finite() && c > a && c < b {
-                c
-            } else {
-                0.5 * (a + b)
-            };
-            let gc = eval(c);
-            if gc < 0.0 {
-                b = c;
-                gb = gc;
-                if side == -1 {
-                    ga *= 0.5;
-                }
-                side = -1;
-            } else {
-                a = c;
-                ga = gc;
-                if side == 1 {
-                    gb *= 0.5;
-                }
-                side = 1;
-            }
+            let c = br.next();
+            br.update(c, eval(c));
         }
-        b
+        br.b
+    }
+}
+
+/// A sign change of a switching function bracketed in [a, b] (g(a) ≥ 0 > g(b)), narrowed
+/// by the Illinois variant of regula falsi: the kept end's value is halved when the same
+/// end is kept twice, so the bracket closes from both sides.
+struct Bracket {
+    a: f64,
+    ga: f64,
+    b: f64,
+    gb: f64,
+    /// Which end the last point replaced: −1 b, 1 a, 0 none yet.
+    side: i8,
+}
+
+impl Bracket {
+    fn new(a: f64, ga: f64, b: f64, gb: f64) -> Bracket {
+        // A function sitting on zero at the start (the previous event) is searched from
+        // just after it.
+        let ga = if ga.max(0.0) == 0.0 {
+            f64::MIN_POSITIVE
+        } else {
+            ga
+        };
+        Bracket {
+            a,
+            ga,
+            b,
+            gb,
+            side: 0,
+        }
+    }
+
+    /// The next point: the secant's root, or the midpoint if it falls outside.
+    fn next(&self) -> f64 {
+        let c = (self.a * self.gb - self.b * self.ga) / (self.gb - self.ga);
+        if c.is_finite() && c > self.a && c < self.b {
+            c
+        } else {
+            0.5 * (self.a + self.b)
+        }
+    }
+
+    fn update(&mut self, c: f64, gc: f64) {
+        if gc < 0.0 {
+            self.b = c;
+            self.gb = gc;
+            if self.side == -1 {
+                self.ga *= 0.5;
+            }
+            self.side = -1;
+        } else {
+            self.a = c;
+            self.ga = gc;
+            if self.side == 1 {
+                self.gb *= 0.5;
+            }
+            self.side = 1;
+        }
     }
 }

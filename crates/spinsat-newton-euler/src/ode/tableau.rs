@@ -51,7 +51,8 @@ pub(super) struct Work {
     pub(super) k: [Vec<f64>; 7],
     pub(super) ytmp: Vec<f64>,
     pub(super) y1: Vec<f64>,
-    /// Interpolant coefficients of the last step (5 vectors for Dopri5; Hermite uses 4).
+    /// Interpolant coefficients of the last step (5 vectors for Dopri5; Radau and
+    /// Hermite use 4).
     pub(super) cont: [Vec<f64>; 5],
     pub(super) g0: Vec<f64>,
     pub(super) g1: Vec<f64>,
@@ -79,6 +80,8 @@ impl Work {
 pub(super) enum Interp {
     Dopri,
     Hermite,
+    /// Radau IIA's collocation polynomial (cont[0..4], about the step's end).
+    Radau,
 }
 
 pub(super) fn interpolate(w: &Work, kind: Interp, t0: f64, h: f64, t: f64, out: &mut [f64]) {
@@ -91,6 +94,7 @@ pub(super) fn interpolate(w: &Work, kind: Interp, t0: f64, h: f64, t: f64, out: 
                 out[i] = c[0][i] + s * (c[1][i] + s1 * (c[2][i] + s * (c[3][i] + s1 * c[4][i])));
             }
         }
+        Interp::Radau => super::radau::interpolate(w, t0, h, t, out),
         Interp::Hermite => {
             // Cubic Hermite from y0, y1, h f0, h f1 (cont[0..4]).
             let h00 = (1.0 + 2.0 * s) * s1 * s1;
