@@ -268,27 +268,7 @@ struct RunArgs {
 }
 
 fn load(fixture: &FixtureArg) -> Result<spinsat_scenario::Scenario> {
-    let overrides = fixture
-        .set
-        .iter()
-        .map(|t| spinsat_scenario::Override::parse(t))
-        .collect::<Result<Vec<_>, _>>()?;
-    let s = match &fixture.fixture {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("{}: cannot read the fixture", path.display()))?;
-            spinsat_scenario::Scenario::from_toml_str_with(
-                &text,
-                &path.display().to_string(),
-                &overrides,
-            )?
-        }
-        None => spinsat_scenario::Scenario::from_toml_str_with(
-            spinsat_scenario::PAPER_FIXTURE_TOML,
-            spinsat_scenario::PAPER_FIXTURE_NAME,
-            &overrides,
-        )?,
-    };
+    let s = spinsat::setup::Source::read(fixture.fixture.as_deref(), &fixture.set)?.scenario()?;
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }
@@ -367,21 +347,7 @@ fn run(args: RunArgs) -> Result<()> {
 
 /// The analytic models' settings from `run`'s options.
 fn settings_of(args: &RunArgs) -> Result<spinsat_newton_euler::Settings> {
-    let mut settings = match args.rk4_step_s {
-        Some(h) => spinsat_newton_euler::Settings::rk4(h),
-        None => spinsat_newton_euler::Settings::adaptive(args.rtol, args.rtol * 0.1),
-    };
-    settings.budget.max_steps = args.max_steps;
-    settings.budget.timeout = Some(timeout(args.timeout)?);
-    Ok(settings)
-}
-
-/// `--timeout S` as a duration (positive, finite).
-fn timeout(s: f64) -> Result<std::time::Duration> {
-    if !(s > 0.0 && s.is_finite()) {
-        anyhow::bail!("--timeout must be a positive number of seconds, got {s}");
-    }
-    Ok(std::time::Duration::from_secs_f64(s))
+    spinsat::setup::analytic_settings(args.rtol, args.rk4_step_s, args.max_steps, args.timeout)
 }
 
 fn run_reference(
@@ -392,19 +358,8 @@ fn run_reference(
     spinsat::preflight::check_disk(scenario, case, &args.csv, 1.0)?;
     // The reference holds its runs (a Richardson pair and the result) in memory.
     spinsat::preflight::check_memory(scenario, std::slice::from_ref(case), 3.0)?;
-    let mut settings = spinsat_rapier::ReferenceSettings {
-        budget: spinsat_rapier::RunBudget {
-            max_steps: args.max_steps,
-            timeout: Some(timeout(args.timeout)?),
-        },
-        ..Default::default()
-    };
-    if let Some(dt) = args.ref_dt {
-        match case.model {
-            spinsat_scenario::ModelKind::Unfold => settings.dt_s = dt,
-            spinsat_scenario::ModelKind::Expand => settings.expand_dt_s = dt,
-        }
-    }
+    let settings =
+        spinsat::setup::reference_settings(case, args.max_steps, args.timeout, args.ref_dt)?;
     if case.is_flight() {
         return flight_cmd::run_reference(scenario, case, &args.csv, &settings);
     }
@@ -518,18 +473,7 @@ fn main() -> ExitCode {
             };
             let v = compare_cmd::run(&s, &req)?;
             if !v.passed() {
-                let failed: Vec<String> = v
-                    .failures()
-                    .map(|l| {
-                        format!(
-                            "{} = {:.3e} (bar {:e})",
-                            l.measure.key(),
-                            l.value.unwrap_or(f64::NAN),
-                            l.bar.unwrap_or(f64::NAN)
-                        )
-                    })
-                    .collect();
-                eprintln!("FAIL: {}", failed.join(", "));
+                eprintln!("{}", spinsat::judge::failure_line(&v));
             }
             Ok(v.passed())
         }),

@@ -145,7 +145,7 @@ pub fn montecarlo_cmd(args: MontecarloArgs) -> Result<()> {
     let study = Study::new(&f, &case, engine, a.seed, runs)?;
     let (shard, source) = Shard::resolve(a.shard.as_deref(), a.shards, &|k| std::env::var(k).ok())?;
     let (lo, hi) = shard.range(runs);
-    check_wall(
+    spinsat::setup::check_wall(
         &f,
         &case,
         &study.engine,
@@ -181,29 +181,6 @@ pub fn montecarlo_cmd(args: MontecarloArgs) -> Result<()> {
         print_table(&dir)?;
         eprintln!("statistics in {}", dir.join("stats.md").display());
     }
-    Ok(())
-}
-
-/// Refuse `runs` runs of `case` whose estimated wall time exceeds `max_hours` (the nominal
-/// run timed when there are more runs than threads; fewer take about one run, which
-/// `--timeout` bounds).
-pub fn check_wall(
-    f: &spinsat_studies::Fixture,
-    case: &str,
-    engine: &Engine,
-    runs: u64,
-    max_hours: f64,
-    what: &str,
-) -> Result<()> {
-    spinsat_studies::size::check_max_hours(max_hours)?;
-    let threads = rayon::current_num_threads();
-    if runs as usize <= threads {
-        return Ok(());
-    }
-    let scenario = f.scenario(&[])?;
-    let c = scenario.case(case)?;
-    let pilot = spinsat_studies::size::pilot_s(&scenario, c, engine);
-    spinsat_studies::size::WallEstimate::new(runs, threads, pilot).check(max_hours, what)?;
     Ok(())
 }
 

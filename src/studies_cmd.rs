@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use spinsat_report::ReportFile;
-use spinsat_scenario::{Override, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML};
 use spinsat_studies::{Axis, Engine, Fixture, SweepSpec, out, sweep};
 
 use crate::{FixtureArg, progress};
@@ -24,56 +23,23 @@ pub enum StudyModel {
 /// The engine of `model`, with the analytic models at `rtol` (default: the accuracy-target
 /// tolerance of the case's model, docs/performance.md) and `timeout` seconds per run.
 pub fn engine(model: StudyModel, rtol: Option<f64>, timeout: f64) -> Result<Engine> {
-    if !(timeout > 0.0 && timeout.is_finite()) {
-        anyhow::bail!("--timeout must be a positive number of seconds, got {timeout}");
-    }
-    let budget = spinsat_newton_euler::Budget {
-        timeout: Some(std::time::Duration::from_secs_f64(timeout)),
-        ..Default::default()
+    let model = match model {
+        StudyModel::Coupled => Some(spinsat_newton_euler::Model::Coupled),
+        StudyModel::Paper => Some(spinsat_newton_euler::Model::Paper),
+        StudyModel::Reference => None,
     };
-    let analytic = |m| {
-        let settings = rtol.map(|r| spinsat_newton_euler::Settings::adaptive(r, 0.1 * r));
-        Engine::Analytic {
-            model: m,
-            settings,
-            budget: Some(budget),
-        }
-    };
-    Ok(match model {
-        StudyModel::Coupled => analytic(spinsat_newton_euler::Model::Coupled),
-        StudyModel::Paper => analytic(spinsat_newton_euler::Model::Paper),
-        StudyModel::Reference => Engine::Reference(spinsat_rapier::ReferenceSettings {
-            budget: spinsat_rapier::RunBudget {
-                timeout: Some(std::time::Duration::from_secs_f64(timeout)),
-                ..Default::default()
-            },
-            ..Default::default()
-        }),
-    })
+    spinsat::setup::study_engine(model, rtol, timeout)
 }
 
 /// The fixture of `arg` with its `--set` changes written in.
 pub fn fixture(arg: &FixtureArg) -> Result<Fixture> {
-    let overrides = arg
-        .set
-        .iter()
-        .map(|t| Override::parse(t))
-        .collect::<Result<Vec<_>, _>>()?;
-    let f = match &arg.fixture {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("{}: cannot read the fixture", path.display()))?;
-            Fixture::new(&text, &path.display().to_string(), &overrides)?
-        }
-        None => Fixture::new(PAPER_FIXTURE_TOML, PAPER_FIXTURE_NAME, &overrides)?,
-    };
+    let f = spinsat::setup::Source::read(arg.fixture.as_deref(), &arg.set)?.study_fixture()?;
     for w in &f.scenario(&[])?.warnings {
         eprintln!("warning: {w}");
     }
     Ok(f)
 }
 
-/// `spinsat sweep`.
 #[derive(clap::Args)]
 pub struct SweepArgs {
     /// Working condition run at every point, e.g. unfold-te0.01.
@@ -164,7 +130,7 @@ pub fn sweep_cmd(args: SweepArgs) -> Result<()> {
         .map(|p| format!("--param {p}"))
         .collect::<Vec<_>>()
         .join(" ");
-    crate::montecarlo_cmd::check_wall(
+    spinsat::setup::check_wall(
         &spec.fixture,
         &spec.case,
         &spec.engine,
