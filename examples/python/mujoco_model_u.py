@@ -28,9 +28,8 @@ import math
 import sys
 import time
 
-import numpy as np
-
 import mujoco
+import numpy as np
 import spinsat
 
 
@@ -60,22 +59,33 @@ class ModelU:
         self.v0 = np.asarray(sat["velocity_m_s"])
         self.w0 = np.asarray(sat["omega0_rad_s"])
         self.alpha0 = u["stowed_angle_rad"]
-        m, L, w, th, d = ips["mass_kg"], u["pack_length_m"], u["pack_width_m"], \
-            u["pack_thickness_m"], u["com_lever_m"]
-        # The cuboid's central inertia, principal axes x (hinge), e_k (lever), t_k.
-        principal = m / 12.0 * np.array([w * w + th * th, L * L + th * th, L * L + w * w])
-        self.i_h = principal[0] + m * d * d  # about the hinge line (§2)
-        self.k_hinge = self.i_h * u["stiffness_per_s2"] * stiffness_scale
-        self.c_hinge = self.i_h * u["damping_per_s"] * damping_scale
-        self.pack_mass = m
+        if self.case["latch"]:
+            raise NotImplementedError("latched hinges (docs/physics.md §10) are not modelled here")
+        L, w, th, d = u["pack_length_m"], u["pack_width_m"], u["pack_thickness_m"], \
+            u["com_lever_m"]
         self.packs = []
         for k in range(self.n):
+            # The case may change single IPS: mass, spring and damper scales (§10).
+            entry = self.case["ips"][k] if k < len(self.case["ips"]) else {}
+            m = entry.get("mass_kg") or ips["mass_kg"]
+            # The cuboid's central inertia, principal axes x (hinge, length L), e_k (the
+            # lever, width w), t_k (thickness th); I_h about the hinge line (§2).
+            principal = m / 12.0 * np.array([w * w + th * th, L * L + th * th, L * L + w * w])
+            i_h = float(principal[0] + m * d * d)
             phi = 2 * math.pi * k / self.n
             e = np.array([0.0, math.cos(phi), math.sin(phi)])
             t = np.cross([1.0, 0.0, 0.0], e)
             axes = np.column_stack([[1.0, 0.0, 0.0], e, t])
-            j = axes @ np.diag(principal) @ axes.T  # in Bk (= B0 axes at α = 0)
-            self.packs.append(dict(hinge=u["hinge_radius_m"] * e, com=d * e, inertia=j))
+            self.packs.append({
+                "mass": float(m),
+                "hinge": u["hinge_radius_m"] * e,
+                "com": d * e,
+                "inertia": axes @ np.diag(principal) @ axes.T,  # in Bk (= B0 axes at α = 0)
+                # §3: the hinge torque −I_h (K α + Ξ α̇) as MuJoCo's joint spring and damper.
+                "k": i_h * u["stiffness_per_s2"] * entry.get("stiffness_scale", 1.0)
+                * stiffness_scale,
+                "c": i_h * u["damping_per_s"] * entry.get("damping_scale", 1.0) * damping_scale,
+            })
         self.release = [float(x) for x in self.case["release_times_s"]]
 
     def xml(self, released: frozenset[int]) -> str:
@@ -85,15 +95,15 @@ class ModelU:
             full = [j[0, 0], j[1, 1], j[2, 2], j[0, 1], j[0, 2], j[1, 2]]
             if k in released:
                 joint = (f'<joint name="hinge{k + 1}" type="hinge" axis="1 0 0" pos="0 0 0" '
-                         f'stiffness="{self.k_hinge!r}" springref="0" '
-                         f'damping="{self.c_hinge!r}"/>')
+                         f'stiffness="{float(pk["k"])!r}" springref="0" '
+                         f'damping="{float(pk["c"])!r}"/>')
                 quat = _quat_x(0.0)
             else:
                 joint = ""  # locked: rigid at its stowed pose
                 quat = _quat_x(self.alpha0)
             bodies.append(
                 f'<body name="ips{k + 1}" pos="{_fmt(pk["hinge"])}" quat="{_fmt(quat)}">'
-                f'{joint}<inertial pos="{_fmt(pk["com"])}" mass="{self.pack_mass!r}" '
+                f'{joint}<inertial pos="{_fmt(pk["com"])}" mass="{pk["mass"]!r}" '
                 f'fullinertia="{_fmt(full)}"/></body>')
         j0 = self.j0
         return f"""<mujoco model="spinsat model U">
@@ -187,7 +197,7 @@ class ModelU:
             dw = data.qacc[3:6]
             fd = self.m0 * (r0.T @ a0)
             md = self.j0 @ dw + np.cross(sat_w, self.j0 @ sat_w)
-            e_spring = sum(0.5 * self.k_hinge * a * a for a, _ in alphas)
+            e_spring = sum(0.5 * pk["k"] * a * a for pk, (a, _) in zip(self.packs, alphas))
             row += [*fd, *md, e_spring]
             for name, x in zip(cols, row):
                 cols[name][i] = x

@@ -1,9 +1,9 @@
 //! The exceptions: one base, one subclass per kind of failure, each carrying the message
 //! the CLI prints for the same error.
 
-use pyo3::PyErr;
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
+use pyo3::{PyErr, PyResult};
 
 create_exception!(
     spinsat,
@@ -42,45 +42,55 @@ create_exception!(
     "A sweep or Monte Carlo study that cannot start (the message names the parameter or the field)."
 );
 
-/// The error and its causes, as the CLI prints them (`{:#}`): each cause not already
-/// spelled out by the message before it, after a colon.
-pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut s = e.to_string();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        let t = c.to_string();
-        if !s.contains(&t) {
-            s.push_str(": ");
-            s.push_str(&t);
+/// The exception of an error of the harness: the message is the CLI's (`error: {e:#}`,
+/// the context and every cause), the class that of the first of its causes that is a
+/// scenario, trajectory, comparison, simulation or study error.
+pub fn py_err(e: &anyhow::Error) -> PyErr {
+    classify(e).unwrap_or_else(|| SpinsatError::new_err(format!("{e:#}")))
+}
+
+/// The exception of the first typed cause of `e`, if any.
+fn classify(e: &anyhow::Error) -> Option<PyErr> {
+    let message = format!("{e:#}");
+    for cause in e.chain() {
+        if cause.is::<spinsat_scenario::ScenarioError>() {
+            return Some(ScenarioError::new_err(message));
         }
-        cur = c.source();
+        if cause.is::<spinsat_scenario::TrajectoryError>() {
+            return Some(TrajectoryError::new_err(message));
+        }
+        if cause.is::<spinsat_compare::CompareError>() {
+            return Some(CompareError::new_err(message));
+        }
+        if cause.is::<spinsat_newton_euler::SimError>()
+            || cause.is::<spinsat_rapier::ReferenceError>()
+        {
+            return Some(SimulationError::new_err(message));
+        }
+        if cause.is::<spinsat_studies::montecarlo::StudyError>()
+            || cause.is::<spinsat_studies::sweep::SweepError>()
+            || cause.is::<spinsat_studies::AxisError>()
+            || cause.is::<spinsat_studies::PathError>()
+        {
+            return Some(StudyError::new_err(message));
+        }
     }
-    s
+    None
 }
 
-/// `context: error` as the given exception.
-pub fn with_context<E: pyo3::PyTypeInfo>(
-    context: &str,
-    e: &(dyn std::error::Error + 'static),
-) -> PyErr {
-    if context.is_empty() {
-        PyErr::new::<E, _>(chain(e))
-    } else {
-        PyErr::new::<E, _>(format!("{context}: {}", chain(e)))
+/// `Result<T, anyhow::Error>` as a `PyResult`.
+pub trait IntoPy<T> {
+    /// The value, or the exception of the error.
+    fn py(self) -> PyResult<T>;
+}
+
+impl<T, E: Into<anyhow::Error>> IntoPy<T> for Result<T, E> {
+    fn py(self) -> PyResult<T> {
+        self.map_err(|e| py_err(&e.into()))
     }
 }
 
-/// The exception of an error of the scenario crate.
-pub fn scenario(e: &spinsat_scenario::ScenarioError) -> PyErr {
-    with_context::<ScenarioError>("", e)
-}
-
-/// The exception of an error reading a trajectory.
-pub fn trajectory(e: &spinsat_scenario::TrajectoryError) -> PyErr {
-    with_context::<TrajectoryError>("", e)
-}
-
-/// The exception of an error of the comparison crate.
-pub fn compare(e: &spinsat_compare::CompareError) -> PyErr {
-    with_context::<CompareError>("", e)
+/// Reading a fixture: every error is a `ScenarioError` (a file that cannot be read too).
+pub fn scenario_err(e: anyhow::Error) -> PyErr {
+    classify(&e).unwrap_or_else(|| ScenarioError::new_err(format!("{e:#}")))
 }

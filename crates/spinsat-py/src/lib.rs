@@ -35,14 +35,16 @@ fn _spinsat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("StudyError", py.get_type::<StudyError>())?;
     m.add("PAPER_FIXTURE_NAME", spinsat_scenario::PAPER_FIXTURE_NAME)?;
     m.add("PAPER_FIXTURE_TOML", spinsat_scenario::PAPER_FIXTURE_TOML)?;
-    m.add("GOLDEN_DIR", verdict::golden_dir().display().to_string())?;
+    m.add("GOLDEN_CASES", verdict::golden_cases())?;
     m.add_class::<scenario::Scenario>()?;
+    m.add_class::<verdict::Outcome>()?;
     m.add_class::<verdict::Verdict>()?;
     m.add_class::<verdict::Line>()?;
     m.add_class::<verdict::Audit>()?;
     m.add_function(wrap_pyfunction!(trajectory::run_columns, m)?)?;
     m.add_function(wrap_pyfunction!(trajectory::read_csv_columns, m)?)?;
     m.add_function(wrap_pyfunction!(verdict::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(verdict::golden_columns, m)?)?;
     m.add_function(wrap_pyfunction!(verdict::audit, m)?)?;
     m.add_function(wrap_pyfunction!(studies::montecarlo_columns, m)?)?;
     m.add_function(wrap_pyfunction!(studies::sweep_columns, m)?)?;

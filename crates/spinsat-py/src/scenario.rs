@@ -1,6 +1,7 @@
 //! `spinsat.Scenario`: the embedded fixture or a TOML file, with `--set` overrides, its
 //! cases and its derived mass properties.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -9,11 +10,10 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use spinsat_scenario::{
-    Case, ModelKind, Override, PAPER_FIXTURE_NAME, PAPER_FIXTURE_TOML, Pose, Scenario as Inner,
-};
+use spinsat::setup::Source;
+use spinsat_scenario::{Case, ModelKind, Pose, Scenario as Inner};
 
-use crate::errors;
+use crate::errors::{self, IntoPy};
 
 /// A validated scenario: the satellite, the IPS, the parameters of models U and E, the
 /// cases (working conditions) and flights, the Monte Carlo dispersions.
@@ -23,13 +23,12 @@ use crate::errors;
 /// validation messages use, exactly as `--set PATH=VALUE` on the command line. A bad field
 /// raises `ScenarioError` naming the file, the field path and the value.
 #[pyclass(module = "spinsat._spinsat", frozen)]
+#[derive(Clone)]
 pub struct Scenario {
     pub(crate) inner: Arc<Inner>,
-    pub(crate) text: String,
-    pub(crate) label: String,
-    pub(crate) overrides: Vec<Override>,
+    pub(crate) source: Source,
     pub(crate) set_text: Vec<String>,
-    pub(crate) path: Option<PathBuf>,
+    pub(crate) from_file: bool,
 }
 
 impl Scenario {
@@ -38,44 +37,35 @@ impl Scenario {
         Scenario::build(None, Vec::new())
     }
 
+    /// The fixture at `path` (default: the embedded one) with the overrides `set_text`,
+    /// read and validated by the command line's own functions.
     fn build(path: Option<PathBuf>, set_text: Vec<String>) -> PyResult<Scenario> {
-        let overrides = set_text
-            .iter()
-            .map(|t| Override::parse(t))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| errors::scenario(&e))?;
-        let (text, label) = match &path {
-            Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| {
-                    errors::with_context::<errors::ScenarioError>(
-                        &format!("{}: cannot read the fixture", p.display()),
-                        &e,
-                    )
-                })?;
-                (text, p.display().to_string())
-            }
-            None => (PAPER_FIXTURE_TOML.to_string(), PAPER_FIXTURE_NAME.to_string()),
-        };
-        let inner = Inner::from_toml_str_with(&text, &label, &overrides)
-            .map_err(|e| errors::scenario(&e))?;
+        let source = Source::read(path.as_deref(), &set_text).map_err(errors::scenario_err)?;
+        let inner = source.scenario().map_err(errors::scenario_err)?;
         Ok(Scenario {
             inner: Arc::new(inner),
-            text,
-            label,
-            overrides,
+            source,
             set_text,
-            path,
+            from_file: path.is_some(),
+        })
+    }
+
+    /// `scenario`, or the embedded fixture.
+    pub fn or_default(scenario: Option<&Scenario>) -> PyResult<Cow<'_, Scenario>> {
+        Ok(match scenario {
+            Some(s) => Cow::Borrowed(s),
+            None => Cow::Owned(Scenario::embedded()?),
         })
     }
 
     /// Whether this is the embedded fixture without overrides (the goldens are of it).
     pub fn is_embedded_default(&self) -> bool {
-        self.path.is_none() && self.overrides.is_empty()
+        !self.from_file && self.set_text.is_empty()
     }
 
     /// The case or flight named `name`.
     pub fn case_ref(&self, name: &str) -> PyResult<&Case> {
-        self.inner.case(name).map_err(|e| errors::scenario(&e))
+        self.inner.case(name).py()
     }
 }
 
@@ -182,6 +172,15 @@ fn case_dict<'py>(py: Python<'py>, s: &Inner, c: &Case) -> PyResult<Bound<'py, P
     Ok(d)
 }
 
+/// A dict of named numbers.
+fn numbers<'py>(py: Python<'py>, items: &[(&str, f64)]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in items {
+        d.set_item(*k, *v)?;
+    }
+    Ok(d)
+}
+
 fn mass_dict<'py>(
     py: Python<'py>,
     mass_kg: f64,
@@ -204,13 +203,13 @@ impl Scenario {
     /// The file the fixture was read from, or the embedded fixture's name.
     #[getter]
     fn source(&self) -> &str {
-        &self.label
+        &self.source.label
     }
 
     /// The fixture's TOML text (before the overrides).
     #[getter]
     fn toml(&self) -> &str {
-        &self.text
+        &self.source.text
     }
 
     /// The overrides, as `PATH=VALUE` texts.
@@ -265,23 +264,33 @@ impl Scenario {
         ips.set_item("mass_kg", s.ips.mass_kg)?;
         d.set_item("ips", ips)?;
         let u = &s.unfold;
-        let un = PyDict::new(py);
-        un.set_item("hinge_radius_m", u.hinge_radius_m)?;
-        un.set_item("pack_length_m", u.pack_length_m)?;
-        un.set_item("pack_width_m", u.pack_width_m)?;
-        un.set_item("pack_thickness_m", u.pack_thickness_m)?;
-        un.set_item("com_lever_m", u.com_lever_m)?;
-        un.set_item("stowed_angle_rad", u.stowed_angle_rad)?;
-        un.set_item("stiffness_per_s2", u.stiffness_per_s2)?;
-        un.set_item("damping_per_s", u.damping_per_s)?;
+        let un = numbers(
+            py,
+            &[
+                ("hinge_radius_m", u.hinge_radius_m),
+                ("pack_length_m", u.pack_length_m),
+                ("pack_width_m", u.pack_width_m),
+                ("pack_thickness_m", u.pack_thickness_m),
+                ("com_lever_m", u.com_lever_m),
+                ("stowed_angle_rad", u.stowed_angle_rad),
+                ("stiffness_per_s2", u.stiffness_per_s2),
+                ("damping_per_s", u.damping_per_s),
+            ],
+        )?;
         d.set_item("unfold", un)?;
         let e = &s.expand;
-        let ex = PyDict::new(py);
-        ex.set_item("sphere_radius_m", e.sphere_radius_m)?;
-        ex.set_item("stowed_radius_m", e.stowed_radius_m)?;
-        ex.set_item("anchor_radius_m", e.anchor_radius_m)?;
-        ex.set_item("tie_radius_m", e.tie_radius_m)?;
-        ex.set_item("tie_length_m", e.tie_length_m)?;
+        let ex = numbers(
+            py,
+            &[
+                ("sphere_radius_m", e.sphere_radius_m),
+                ("stowed_radius_m", e.stowed_radius_m),
+                ("anchor_radius_m", e.anchor_radius_m),
+                ("tie_radius_m", e.tie_radius_m),
+                ("tie_length_m", e.tie_length_m),
+                ("stop_stiffness_n_per_m", e.stop_stiffness_n_per_m),
+                ("stop_damping_n_s_per_m", e.stop_damping_n_s_per_m),
+            ],
+        )?;
         let rows = |m: &nalgebra::Matrix6<f64>| -> Vec<Vec<f64>> {
             (0..6)
                 .map(|i| (0..6).map(|j| m[(i, j)]).collect())
@@ -297,8 +306,6 @@ impl Scenario {
             PyArray2::from_vec2(py, &rows(&e.damping))
                 .map_err(|e| PyTypeError::new_err(e.to_string()))?,
         )?;
-        ex.set_item("stop_stiffness_n_per_m", e.stop_stiffness_n_per_m)?;
-        ex.set_item("stop_damping_n_s_per_m", e.stop_damping_n_s_per_m)?;
         d.set_item("expand", ex)?;
         Ok(d)
     }
@@ -348,7 +355,7 @@ impl Scenario {
         };
         format!(
             "Scenario({:?}{set}: {} cases, {} flights)",
-            self.label,
+            self.source.label,
             self.inner.cases.len(),
             self.inner.flights.len()
         )

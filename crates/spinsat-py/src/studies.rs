@@ -1,6 +1,7 @@
 //! Monte Carlo, sweeps and the per-run metrics, as columns the Python layer turns into
 //! DataFrames. The runs go in parallel (rayon) without the GIL.
 
+use anyhow::Context;
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -8,47 +9,28 @@ use pyo3::types::PyDict;
 use spinsat_studies::montecarlo::Study;
 use spinsat_studies::{Axis, Engine, Fixture, METRICS, SweepSpec};
 
-use crate::errors::{self, StudyError};
+use crate::errors::{IntoPy, StudyError};
 use crate::scenario::Scenario;
-use crate::trajectory::Input;
+use crate::trajectory::{Given, case_of};
 
 /// The engine of `model` (`coupled`, `paper`, `reference`), as the study commands make it.
 fn engine(model: &str, rtol: Option<f64>, timeout_s: f64) -> PyResult<Engine> {
-    if !(timeout_s > 0.0 && timeout_s.is_finite()) {
-        return Err(PyValueError::new_err(format!(
-            "timeout_s must be a positive number of seconds, got {timeout_s}"
-        )));
-    }
-    let timeout = Some(std::time::Duration::from_secs_f64(timeout_s));
-    let analytic = |m| Engine::Analytic {
-        model: m,
-        settings: rtol.map(|r| spinsat_newton_euler::Settings::adaptive(r, 0.1 * r)),
-        budget: Some(spinsat_newton_euler::Budget {
-            timeout,
-            ..Default::default()
-        }),
-    };
-    Ok(match model {
-        "coupled" => analytic(spinsat_newton_euler::Model::Coupled),
-        "paper" => analytic(spinsat_newton_euler::Model::Paper),
-        "reference" => Engine::Reference(spinsat_rapier::ReferenceSettings {
-            budget: spinsat_rapier::RunBudget {
-                timeout,
-                ..Default::default()
-            },
-            ..Default::default()
-        }),
+    let model = match model {
+        "coupled" => Some(spinsat_newton_euler::Model::Coupled),
+        "paper" => Some(spinsat_newton_euler::Model::Paper),
+        "reference" => None,
         other => {
             return Err(PyValueError::new_err(format!(
                 "model: `{other}` is not a study model; they are coupled, paper, reference"
             )));
         }
-    })
+    };
+    spinsat::setup::study_engine(model, rtol, timeout_s).py()
 }
 
 /// The study fixture of a scenario: its text with its overrides written in.
 fn fixture(s: &Scenario) -> PyResult<Fixture> {
-    Fixture::new(&s.text, &s.label, &s.overrides).map_err(|e| errors::scenario(&e))
+    s.source.study_fixture().py()
 }
 
 fn opt_array(py: Python<'_>, v: Vec<Option<f64>>) -> Bound<'_, PyArray1<f64>> {
@@ -58,7 +40,7 @@ fn opt_array(py: Python<'_>, v: Vec<Option<f64>>) -> Bound<'_, PyArray1<f64>> {
 /// A Monte Carlo study of `case`: `runs` runs drawing the fixture's `[[dispersion]]`
 /// set, run i's draws depending only on (seed, i). The columns of `runs.parquet`.
 #[pyfunction]
-#[pyo3(signature = (case, runs, seed=1, model="coupled", scenario=None, rtol=None, timeout_s=600.0))]
+#[pyo3(signature = (case, runs, seed=1, model="coupled", scenario=None, rtol=None, timeout_s=600.0, max_hours=spinsat_studies::size::DEFAULT_MAX_HOURS))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo_columns<'py>(
     py: Python<'py>,
@@ -69,18 +51,22 @@ pub fn montecarlo_columns<'py>(
     scenario: Option<&Scenario>,
     rtol: Option<f64>,
     timeout_s: f64,
+    max_hours: f64,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
-    let owned;
-    let scenario = match scenario {
-        Some(s) => s,
-        None => {
-            owned = Scenario::embedded()?;
-            &owned
-        }
-    };
-    let f = fixture(scenario)?;
-    let study = Study::new(&f, case, engine(model, rtol, timeout_s)?, seed, runs)
-        .map_err(|e| errors::with_context::<StudyError>("", &e))?;
+    let scenario = Scenario::or_default(scenario)?;
+    let f = fixture(&scenario)?;
+    let study = Study::new(&f, case, engine(model, rtol, timeout_s)?, seed, runs).py()?;
+    py.detach(|| {
+        spinsat::setup::check_wall(
+            &f,
+            case,
+            &study.engine,
+            runs,
+            max_hours,
+            &format!("runs={runs}"),
+        )
+    })
+    .py()?;
     let rows = py.detach(|| {
         let mut rows = Vec::with_capacity(runs.min(1 << 20) as usize);
         study
@@ -95,7 +81,7 @@ pub fn montecarlo_columns<'py>(
             )
             .map(|()| rows)
     });
-    let rows = rows.map_err(|e| errors::with_context::<StudyError>("", &e))?;
+    let rows = rows.py()?;
     let d = PyDict::new(py);
     d.set_item(
         "run",
@@ -142,7 +128,8 @@ fn serde_json_text(study: &Study) -> String {
 /// A sweep of `case` over one or two axes `PATH=FROM:TO:N`, the nominal fixture last: the
 /// columns of `sweep.csv`.
 #[pyfunction]
-#[pyo3(signature = (case, params, model="coupled", scenario=None, rtol=None, timeout_s=600.0))]
+#[pyo3(signature = (case, params, model="coupled", scenario=None, rtol=None, timeout_s=600.0, max_hours=spinsat_studies::size::DEFAULT_MAX_HOURS))]
+#[allow(clippy::too_many_arguments)]
 pub fn sweep_columns<'py>(
     py: Python<'py>,
     case: &str,
@@ -151,26 +138,20 @@ pub fn sweep_columns<'py>(
     scenario: Option<&Scenario>,
     rtol: Option<f64>,
     timeout_s: f64,
+    max_hours: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let owned;
-    let scenario = match scenario {
-        Some(s) => s,
-        None => {
-            owned = Scenario::embedded()?;
-            &owned
-        }
-    };
-    let f = fixture(scenario)?;
+    let scenario = Scenario::or_default(scenario)?;
+    let f = fixture(&scenario)?;
     let axes = params
         .iter()
         .map(|p| Axis::parse(p))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| errors::with_context::<StudyError>("", &e))?;
+        .py()?;
     let nominal = axes
         .iter()
         .map(|a| f.number(&a.path))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| errors::with_context::<StudyError>("param", &e))?;
+        .map_err(|e| StudyError::new_err(format!("--param {e}")))?;
     let spec = SweepSpec {
         fixture: f,
         case: case.into(),
@@ -178,9 +159,25 @@ pub fn sweep_columns<'py>(
         engine: engine(model, rtol, timeout_s)?,
         extra: vec![("nominal".into(), nominal)],
     };
+    let points = spec.axes.iter().map(|a| a.n).product::<usize>() + spec.extra.len();
+    let what = params
+        .iter()
+        .map(|p| format!("--param {p}"))
+        .collect::<Vec<_>>()
+        .join(" ");
     let result = py
-        .detach(|| spinsat_studies::sweep::run(&spec, &|_, _| {}))
-        .map_err(|e| errors::with_context::<StudyError>("", &e))?;
+        .detach(|| {
+            spinsat::setup::check_wall(
+                &spec.fixture,
+                &spec.case,
+                &spec.engine,
+                points as u64,
+                max_hours,
+                &format!("{what} ({points} points)"),
+            )?;
+            Ok::<_, anyhow::Error>(spinsat_studies::sweep::run(&spec, &|_, _| {})?)
+        })
+        .py()?;
     let points: Vec<(String, &spinsat_studies::Point)> = result
         .points
         .iter()
@@ -237,30 +234,16 @@ pub fn metrics_columns<'py>(
     case: Option<&str>,
     scenario: Option<&Scenario>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let owned;
-    let scenario = match scenario {
-        Some(s) => s,
-        None => {
-            owned = Scenario::embedded()?;
-            &owned
-        }
-    };
+    let scenario = Scenario::or_default(scenario)?;
     let s = &*scenario.inner;
-    let input = Input::extract(trajectory)?;
-    let view = input.view()?;
-    let label = input.label();
+    let given = Given::extract(trajectory)?;
+    let view = given.view()?;
     let m = py.detach(|| -> PyResult<_> {
-        let (t, cols) = view.read().map_err(|e| e.into_py())?;
-        let c = match case {
-            Some(n) => s.case(n).map_err(|e| errors::scenario(&e))?,
-            None => spinsat_compare::infer_case(
-                s,
-                &[spinsat_compare::Subject::with_columns(&label, &t, cols)],
-            )
-            .map_err(|e| errors::compare(&e))?,
-        };
-        spinsat_studies::metrics::of_samples(s, c, &t.samples)
-            .map_err(|e| errors::with_context::<StudyError>("", &e))
+        let input = view.read()?;
+        let c = case_of(s, case, &input)?;
+        spinsat_studies::metrics::of_samples(s, c, &input.trajectory.samples)
+            .with_context(|| format!("{}, case `{}`", input.name, c.name))
+            .py()
     })?;
     let d = PyDict::new(py);
     for (def, v) in METRICS.iter().zip(m.values()) {

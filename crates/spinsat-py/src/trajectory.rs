@@ -3,16 +3,18 @@
 //! through the CSV reader itself, so a column that is missing, a value that is not finite
 //! or a time that does not increase is refused with the message `spinsat compare` gives.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+use anyhow::Context;
 
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use spinsat_scenario::{Columns, Sample, Trajectory, csv_header};
+use spinsat::judge::Input;
+use spinsat_scenario::{Sample, Trajectory, csv_header};
 
-use crate::errors::{self, SimulationError};
+use crate::errors::{IntoPy, TrajectoryError};
 use crate::scenario::Scenario;
 
 /// One vector per CSV column, filled row by row (the one copy of the rows).
@@ -81,7 +83,7 @@ impl ColumnBuffer {
 }
 
 /// A trajectory handed over from Python: a CSV file, or named columns.
-pub(crate) enum Input<'py> {
+pub(crate) enum Given<'py> {
     /// A CSV file in the trajectory format.
     Path(PathBuf),
     /// Columns by name, with a label for messages (`DataFrame`, `dict`, `Trajectory`…).
@@ -92,10 +94,10 @@ pub(crate) enum Input<'py> {
     },
 }
 
-impl<'py> Input<'py> {
+impl<'py> Given<'py> {
     /// From what the Python layer passes: a path (str or os.PathLike), or a tuple
     /// (label, {name: 1-D float64 array}).
-    pub fn extract(obj: &Bound<'py, PyAny>) -> PyResult<Input<'py>> {
+    pub fn extract(obj: &Bound<'py, PyAny>) -> PyResult<Given<'py>> {
         if let Ok((label, d)) = obj.extract::<(String, Bound<'py, PyDict>)>() {
             let mut names = Vec::with_capacity(d.len());
             let mut arrays = Vec::with_capacity(d.len());
@@ -108,28 +110,20 @@ impl<'py> Input<'py> {
                     ))
                 })?);
             }
-            return Ok(Input::Columns {
+            return Ok(Given::Columns {
                 label,
                 names,
                 arrays,
             });
         }
-        Ok(Input::Path(obj.extract::<PathBuf>()?))
-    }
-
-    /// The label messages and the verdict use for it.
-    pub fn label(&self) -> String {
-        match self {
-            Input::Path(p) => p.display().to_string(),
-            Input::Columns { label, .. } => label.clone(),
-        }
+        Ok(Given::Path(obj.extract::<PathBuf>()?))
     }
 
     /// Borrowed slices of the columns (for work without the GIL).
     pub fn view(&self) -> PyResult<View<'_>> {
         Ok(match self {
-            Input::Path(p) => View::Path(p.clone()),
-            Input::Columns {
+            Given::Path(p) => View::Path(p.clone()),
+            Given::Columns {
                 label,
                 names,
                 arrays,
@@ -152,7 +146,7 @@ impl<'py> Input<'py> {
     }
 }
 
-/// [`Input`] as plain data that can cross into a thread without the GIL.
+/// [`Given`] as plain data that can cross into a thread without the GIL.
 pub(crate) enum View<'a> {
     Path(PathBuf),
     Columns {
@@ -163,11 +157,14 @@ pub(crate) enum View<'a> {
 }
 
 impl View<'_> {
-    /// The trajectory and the column groups it holds, read by the CSV reader (columns as
-    /// the shortest decimal that reads back to the same f64: exact).
-    pub fn read(&self) -> Result<(Trajectory, Columns), ReadError> {
+    /// The trajectory, read as `spinsat compare` reads a file: a path by the command
+    /// line's reader, columns as the CSV text they make (each value the shortest decimal
+    /// that reads back to the same f64: exact) by the same reader, so a missing column, a
+    /// value that is not finite or a time that does not increase is refused with the
+    /// command line's message.
+    pub fn read(&self) -> PyResult<Input> {
         match self {
-            View::Path(p) => Trajectory::read_csv_partial(p).map_err(ReadError::Trajectory),
+            View::Path(p) => Input::read(p).py(),
             View::Columns {
                 label,
                 names,
@@ -176,7 +173,7 @@ impl View<'_> {
                 let rows = slices.first().map_or(0, |s| s.len());
                 for (n, s) in names.iter().zip(slices) {
                     if s.len() != rows {
-                        return Err(ReadError::Shape(format!(
+                        return Err(TrajectoryError::new_err(format!(
                             "{label}: column `{n}` has {} rows, column `{}` has {rows}",
                             s.len(),
                             names[0]
@@ -184,7 +181,8 @@ impl View<'_> {
                     }
                 }
                 let mut csv = Vec::with_capacity(rows * names.len() * 20 + 1024);
-                let _ = writeln!(csv, "{}", names.join(","));
+                csv.extend_from_slice(names.join(",").as_bytes());
+                csv.push(b'\n');
                 let mut buf = ryu::Buffer::new();
                 for i in 0..rows {
                     for (j, s) in slices.iter().enumerate() {
@@ -195,36 +193,32 @@ impl View<'_> {
                         if x.is_finite() {
                             csv.extend_from_slice(buf.format_finite(x).as_bytes());
                         } else {
-                            let _ = write!(csv, "{x}");
+                            csv.extend_from_slice(x.to_string().as_bytes());
                         }
                     }
                     csv.push(b'\n');
                 }
-                Trajectory::read_csv_partial_from(csv.as_slice(), Path::new(label))
-                    .map_err(ReadError::Trajectory)
+                Input::from_csv(label, &csv).py()
             }
         }
     }
 }
 
-/// Why columns could not be read as a trajectory.
-#[derive(Debug)]
-pub(crate) enum ReadError {
-    Trajectory(spinsat_scenario::TrajectoryError),
-    Shape(String),
-}
-
-impl ReadError {
-    pub fn into_py(self) -> PyErr {
-        match self {
-            ReadError::Trajectory(e) => errors::trajectory(&e),
-            ReadError::Shape(s) => PyErr::new::<errors::TrajectoryError, _>(s),
-        }
+/// Case `case` of `s`, or (`None`) the one case `input` fits, as `spinsat summary` and
+/// `spinsat compare` find it.
+pub(crate) fn case_of<'s>(
+    s: &'s spinsat_scenario::Scenario,
+    case: Option<&str>,
+    input: &Input,
+) -> PyResult<&'s spinsat_scenario::Case> {
+    match case {
+        Some(n) => s.case(n).py(),
+        None => spinsat_compare::infer_case(s, &[input.subject()]).py(),
     }
 }
 
-/// The model named `model`: `coupled`, `paper`, `free-flight` or `reference`.
-fn model_of(model: &str) -> PyResult<Option<spinsat_newton_euler::Model>> {
+/// The model named `model`: `coupled`, `paper`, `free-flight` or `reference` (`None`).
+pub(crate) fn model_of(model: &str) -> PyResult<Option<spinsat_newton_euler::Model>> {
     Ok(Some(match model {
         "coupled" => spinsat_newton_euler::Model::Coupled,
         "paper" => spinsat_newton_euler::Model::Paper,
@@ -236,16 +230,6 @@ fn model_of(model: &str) -> PyResult<Option<spinsat_newton_euler::Model>> {
             )));
         }
     }))
-}
-
-fn positive(name: &str, x: f64) -> PyResult<f64> {
-    if x > 0.0 && x.is_finite() {
-        Ok(x)
-    } else {
-        Err(PyValueError::new_err(format!(
-            "{name} must be a positive number, got {x}"
-        )))
-    }
 }
 
 /// Run `case` with `model` and return its columns and the run's statistics. The work runs
@@ -264,16 +248,14 @@ pub fn run_columns<'py>(
     timeout_s: f64,
     ref_dt_s: Option<f64>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-    let owned;
-    let scenario = match scenario {
-        Some(s) => s,
-        None => {
-            owned = Scenario::embedded()?;
-            &owned
-        }
-    };
+    let scenario = Scenario::or_default(scenario)?;
     let c = scenario.case_ref(case)?;
-    let timeout = std::time::Duration::from_secs_f64(positive("timeout_s", timeout_s)?);
+    if c.is_flight() {
+        return Err(PyValueError::new_err(format!(
+            "case `{}` is a whole flight: run it with `spinsat run` (the Python package runs deployment cases)",
+            c.name
+        )));
+    }
     let s = &*scenario.inner;
     let info = PyDict::new(py);
     info.set_item("case", &c.name)?;
@@ -281,52 +263,17 @@ pub fn run_columns<'py>(
     let start = std::time::Instant::now();
     let buffer = match model_of(model)? {
         None => {
-            let mut settings = spinsat_rapier::ReferenceSettings {
-                budget: spinsat_rapier::RunBudget {
-                    max_steps,
-                    timeout: Some(timeout),
-                },
-                ..Default::default()
-            };
-            if let Some(dt) = ref_dt_s {
-                let dt = positive("ref_dt_s", dt)?;
-                match c.model {
-                    spinsat_scenario::ModelKind::Unfold => settings.dt_s = dt,
-                    spinsat_scenario::ModelKind::Expand => settings.expand_dt_s = dt,
-                }
-            }
-            if c.is_flight() {
-                return Err(PyValueError::new_err(format!(
-                    "case `{}` is a whole flight: run it with `spinsat run` (the Python package runs deployment cases)",
-                    c.name
-                )));
-            }
+            let settings =
+                spinsat::setup::reference_settings(c, max_steps, timeout_s, ref_dt_s).py()?;
             let traj = py
                 .detach(|| spinsat_rapier::simulate(s, c, &settings))
-                .map_err(|e| {
-                    errors::with_context::<SimulationError>(
-                        &format!("reference model, case `{}`", c.name),
-                        &e,
-                    )
-                })?;
+                .with_context(|| format!("reference model, case `{}`", c.name))
+                .py()?;
             ColumnBuffer::of(&traj)
         }
         Some(m) => {
-            if c.is_flight() {
-                return Err(PyValueError::new_err(format!(
-                    "case `{}` is a whole flight: run it with `spinsat run` (the Python package runs deployment cases)",
-                    c.name
-                )));
-            }
-            let mut settings = match rk4_step_s {
-                Some(h) => spinsat_newton_euler::Settings::rk4(positive("rk4_step_s", h)?),
-                None => {
-                    let r = positive("rtol", rtol)?;
-                    spinsat_newton_euler::Settings::adaptive(r, 0.1 * r)
-                }
-            };
-            settings.budget.max_steps = max_steps;
-            settings.budget.timeout = Some(timeout);
+            let settings =
+                spinsat::setup::analytic_settings(rtol, rk4_step_s, max_steps, timeout_s).py()?;
             let n_ips = s.ips.count;
             let hinges = c.model == spinsat_scenario::ModelKind::Unfold;
             let rows = (c.end_s / c.output_step_s) as usize + 2;
@@ -337,12 +284,9 @@ pub fn run_columns<'py>(
                 });
                 (b, r)
             });
-            let (_, stats) = result.map_err(|e| {
-                errors::with_context::<SimulationError>(
-                    &format!("{} model, case `{}`", m.as_str(), c.name),
-                    &e,
-                )
-            })?;
+            let (_, stats) = result
+                .with_context(|| format!("{} model, case `{}`", m.as_str(), c.name))
+                .py()?;
             info.set_item("steps", stats.steps)?;
             info.set_item("rejected", stats.rejected)?;
             info.set_item("evals", stats.evals)?;
@@ -355,25 +299,24 @@ pub fn run_columns<'py>(
     Ok((buffer.into_dict(py)?, info))
 }
 
+/// The columns a trajectory read from a file holds (a minimal file has no IPS or hinge
+/// columns).
+pub(crate) fn held_columns<'py>(py: Python<'py>, input: &Input) -> PyResult<Bound<'py, PyDict>> {
+    let names = input.columns.names();
+    let b = ColumnBuffer::of(&input.trajectory);
+    let d = PyDict::new(py);
+    for (n, col) in b.names.into_iter().zip(b.data) {
+        if names.contains(&n) {
+            d.set_item(n, PyArray1::from_vec(py, col))?;
+        }
+    }
+    Ok(d)
+}
+
 /// Read a trajectory CSV (docs/format.md; the optional column groups may be absent) into
 /// columns.
 #[pyfunction]
 pub fn read_csv_columns(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
-    let (traj, columns) = py
-        .detach(|| Trajectory::read_csv_partial(&path))
-        .map_err(|e| errors::trajectory(&e))?;
-    let names = columns.names();
-    let mut b = ColumnBuffer::of(&traj);
-    // Keep only the groups the file held (a minimal file has no IPS or hinge columns).
-    let keep: Vec<(String, Vec<f64>)> = b
-        .names
-        .drain(..)
-        .zip(b.data.drain(..))
-        .filter(|(n, _)| names.contains(n))
-        .collect();
-    let d = PyDict::new(py);
-    for (n, col) in keep {
-        d.set_item(n, PyArray1::from_vec(py, col))?;
-    }
-    Ok(d)
+    let input = py.detach(|| Input::read(&path)).py()?;
+    held_columns(py, &input)
 }

@@ -1,20 +1,72 @@
 //! `compare` and `audit`: the verdict of `spinsat compare` and the conservation audit, on
 //! trajectories from files, DataFrames or dicts of arrays.
 
-use std::path::PathBuf;
-
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use spinsat_compare::{self as compare, Bars, Comparison, Status, Subject};
+use spinsat::judge::{Input, Judged};
+use spinsat_compare::Status;
 
-use crate::errors::{self, CompareError, SimulationError};
+use crate::errors::{CompareError, IntoPy};
 use crate::scenario::Scenario;
-use crate::trajectory::{Input, View};
+use crate::trajectory::{Given, case_of, held_columns};
 
-/// The goldens of the repository this package was built from (as `spinsat check`).
-pub fn golden_dir() -> PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/golden")
+/// The reference goldens of the embedded fixture (fixtures/golden/reference), built into
+/// the module so that the installed package judges against them wherever it runs.
+const REFERENCE_GOLDENS: &[(&str, &[u8])] = &[
+    (
+        "unfold-te0.01",
+        include_bytes!("../../../fixtures/golden/reference/unfold-te0.01.csv"),
+    ),
+    (
+        "unfold-te0.4",
+        include_bytes!("../../../fixtures/golden/reference/unfold-te0.4.csv"),
+    ),
+    (
+        "unfold-stuck3",
+        include_bytes!("../../../fixtures/golden/reference/unfold-stuck3.csv"),
+    ),
+    (
+        "expand-te0.01",
+        include_bytes!("../../../fixtures/golden/reference/expand-te0.01.csv"),
+    ),
+    (
+        "expand-te0.08",
+        include_bytes!("../../../fixtures/golden/reference/expand-te0.08.csv"),
+    ),
+    (
+        "expand-late2",
+        include_bytes!("../../../fixtures/golden/reference/expand-late2.csv"),
+    ),
+];
+
+/// The reference golden of `case`, as a trajectory named by its path in the repository.
+pub fn reference_golden(case: &str) -> PyResult<Input> {
+    let (_, csv) = REFERENCE_GOLDENS
+        .iter()
+        .find(|(name, _)| *name == case)
+        .ok_or_else(|| {
+            CompareError::new_err(format!(
+                "reference: no reference golden for case `{case}`; the goldens are of {}",
+                REFERENCE_GOLDENS
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+    Input::from_csv(&format!("fixtures/golden/reference/{case}.csv"), csv).py()
+}
+
+/// The reference golden of `case` (built into the module) as columns.
+#[pyfunction]
+pub fn golden_columns<'py>(py: Python<'py>, case: &str) -> PyResult<Bound<'py, PyDict>> {
+    held_columns(py, &reference_golden(case)?)
+}
+
+/// The names of the cases with a reference golden.
+pub fn golden_cases() -> Vec<&'static str> {
+    REFERENCE_GOLDENS.iter().map(|(n, _)| *n).collect()
 }
 
 /// One line of the verdict table: a measure, its value, its bar, pass or FAIL.
@@ -49,13 +101,42 @@ impl Line {
     }
 }
 
+/// What a verdict and an audit share: whether it passed, its table as markdown, and the
+/// ways Python shows them (`bool(v)`, `str(v)`, a notebook's markdown).
+#[pyclass(module = "spinsat._spinsat", frozen, subclass, get_all)]
+pub struct Outcome {
+    /// Whether every judged measure (every check) is within its bar.
+    passed: bool,
+    /// The table as markdown.
+    markdown: String,
+}
+
+#[pymethods]
+impl Outcome {
+    fn __bool__(&self) -> bool {
+        self.passed
+    }
+
+    fn __str__(&self) -> String {
+        self.markdown.clone()
+    }
+
+    fn _repr_markdown_(&self) -> String {
+        self.markdown.clone()
+    }
+}
+
+impl Outcome {
+    fn word(&self) -> &'static str {
+        if self.passed { "pass" } else { "FAIL" }
+    }
+}
+
 /// The verdict of a trajectory against a reference, exactly as `spinsat compare` computes
 /// it: `passed`, one `Line` per measure, `to_dict()` (the JSON of `--format json`),
 /// `markdown` (the verdict table) and `report` (everything `spinsat compare` prints).
-#[pyclass(module = "spinsat._spinsat", frozen, get_all)]
+#[pyclass(module = "spinsat._spinsat", frozen, extends = Outcome, get_all)]
 pub struct Verdict {
-    /// Whether every judged measure is within its bar.
-    passed: bool,
     /// The case.
     case: String,
     /// `unfold` or `expand`.
@@ -70,12 +151,13 @@ pub struct Verdict {
     lines: Vec<Line>,
     /// What was not checked, and why.
     not_checked: Vec<String>,
-    /// The verdict table as markdown.
-    markdown: String,
     /// The Table-2-style tables, the deviations and the verdict, as `spinsat compare` prints them.
     report: String,
     /// The verdict as JSON (`spinsat compare --format json`).
     json: String,
+    /// The line `spinsat compare` prints on stderr when the verdict fails (`FAIL: fd =
+    /// 1.234e-5 (bar 1e-6), …`); empty when it passes.
+    failure: String,
 }
 
 #[pymethods]
@@ -108,164 +190,20 @@ impl Verdict {
             })
     }
 
-    fn __bool__(&self) -> bool {
-        self.passed
-    }
-
-    fn __str__(&self) -> String {
-        self.markdown.clone()
-    }
-
-    fn _repr_markdown_(&self) -> String {
-        self.markdown.clone()
-    }
-
-    fn __repr__(&self) -> String {
+    fn __repr__(slf: PyRef<'_, Self>) -> String {
         format!(
             "Verdict(case={:?}, {} vs {}: {})",
-            self.case,
-            self.subject,
-            self.reference,
-            if self.passed { "pass" } else { "FAIL" }
+            slf.case,
+            slf.subject,
+            slf.reference,
+            slf.as_super().word()
         )
     }
 }
 
-fn scenario_or_default(scenario: Option<&Scenario>) -> PyResult<std::borrow::Cow<'_, Scenario>> {
-    Ok(match scenario {
-        Some(s) => std::borrow::Cow::Borrowed(s),
-        None => std::borrow::Cow::Owned(Scenario::embedded()?),
-    })
-}
-
-impl Clone for Scenario {
-    fn clone(&self) -> Scenario {
-        Scenario {
-            inner: self.inner.clone(),
-            text: self.text.clone(),
-            label: self.label.clone(),
-            overrides: self.overrides.clone(),
-            set_text: self.set_text.clone(),
-            path: self.path.clone(),
-        }
-    }
-}
-
-/// The bars of `case`: its model's defaults, `tolerance` on every NRMSE, then each
-/// `KEY=VALUE` (as `--tolerance` and `--bar`).
-fn bars_of(
-    model: spinsat_scenario::ModelKind,
-    tolerance: Option<f64>,
-    assignments: &[String],
-) -> PyResult<Bars> {
-    let mut bars = Bars::default_for(model);
-    if let Some(x) = tolerance {
-        bars.set_nrmse(x)
-            .map_err(|e| errors::with_context::<CompareError>("tolerance", &e))?;
-    }
-    for a in assignments {
-        bars.set_assignment(a).map_err(|e| errors::compare(&e))?;
-    }
-    Ok(bars)
-}
-
-/// `bars=` as `KEY=VALUE` texts: a dict {key: value} or an iterable of "KEY=VALUE".
-fn bar_texts(bars: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
-    let Some(b) = bars else {
-        return Ok(Vec::new());
-    };
-    if let Ok(d) = b.cast::<PyDict>() {
-        return d
-            .iter()
-            .map(|(k, v)| Ok(format!("{}={}", k.extract::<String>()?, v.str()?)))
-            .collect();
-    }
-    b.try_iter()?.map(|i| i?.extract::<String>()).collect()
-}
-
-/// Judge `trajectory` against `reference` (default: the reference golden of the case),
-/// as `spinsat compare A B [--case] [--tolerance] [--bar]…`.
-#[pyfunction]
-#[pyo3(signature = (trajectory, reference=None, case=None, bars=None, tolerance=None, scenario=None))]
-pub fn compare(
-    py: Python<'_>,
-    trajectory: &Bound<'_, PyAny>,
-    reference: Option<&Bound<'_, PyAny>>,
-    case: Option<&str>,
-    bars: Option<&Bound<'_, PyAny>>,
-    tolerance: Option<f64>,
-    scenario: Option<&Scenario>,
-) -> PyResult<Verdict> {
-    let scenario = scenario_or_default(scenario)?;
-    let s = &*scenario.inner;
-    let a_in = Input::extract(trajectory)?;
-    let a_view = a_in.view()?;
-    let assignments = bar_texts(bars)?;
-    let b_in = reference.map(Input::extract).transpose()?;
-    let b_view = b_in.as_ref().map(Input::view).transpose()?;
-    let a_label = a_in.label();
-    let embedded = scenario.is_embedded_default();
-    let case_arg = case.map(str::to_string);
-    let work = move || -> PyResult<Verdict> {
-        let (ta, ca) = a_view.read().map_err(|e| e.into_py())?;
-        let a = Subject::with_columns(&a_label, &ta, ca);
-        let mut golden_case = None;
-        let (b_label, (tb, cb)) = match &b_view {
-            Some(v) => (label_of(v), v.read().map_err(|e| e.into_py())?),
-            None => {
-                if !embedded {
-                    return Err(PyErr::new::<CompareError, _>(
-                        "reference: the goldens are of the embedded fixture without overrides; for this scenario give reference= (a CSV path, a DataFrame, or spinsat.run(case, model=\"reference\", scenario=...))",
-                    ));
-                }
-                let c = match &case_arg {
-                    Some(n) => s.case(n).map_err(|e| errors::scenario(&e))?,
-                    None => compare::infer_case(s, &[a]).map_err(|e| errors::compare(&e))?,
-                };
-                golden_case = Some(c);
-                let p = golden_dir().join("reference").join(format!("{}.csv", c.name));
-                let v = View::Path(p.clone());
-                let read = v.read().map_err(|e| e.into_py())?;
-                (format!("fixtures/golden/reference/{}.csv", c.name), read)
-            }
-        };
-        let b = Subject::with_columns(&b_label, &tb, cb);
-        let c = match (&case_arg, golden_case) {
-            (_, Some(c)) => c,
-            (Some(n), None) => s.case(n).map_err(|e| errors::scenario(&e))?,
-            (None, None) => compare::infer_case(s, &[a, b]).map_err(|e| errors::compare(&e))?,
-        };
-        let bars = bars_of(c.model, tolerance, &assignments)?;
-        let ff = spinsat_newton_euler::simulate(
-            s,
-            c,
-            spinsat_newton_euler::Model::FreeFlight,
-            &spinsat_newton_euler::Settings::default(),
-        )
-        .map_err(|e| {
-            errors::with_context::<SimulationError>(
-                &format!("free flight of case `{}`", c.name),
-                &e,
-            )
-        })?;
-        let cmp = Comparison::new(s, c, &a, &b, &ff).map_err(|e| errors::compare(&e))?;
-        let v = cmp.verdict(&bars).map_err(|e| errors::compare(&e))?;
-        let mut report = format!("# {a_label} vs {b_label} (case `{}`)\n\n", c.name);
-        report += &format!("## Disturbance (Table-2 style; reference = {b_label})\n\n");
-        report += &compare::render_table(
-            &cmp.disturbance_table().map_err(|e| errors::compare(&e))?,
-            &a_label,
-            &b_label,
-        );
-        report += "\n## Deviations from free flight\n\n";
-        report += &compare::render_table(
-            &cmp.deviation_table().map_err(|e| errors::compare(&e))?,
-            &a_label,
-            &b_label,
-        );
-        report += "\n## Verdict\n\n";
-        let markdown = v.render_markdown();
-        report += &markdown;
+impl Verdict {
+    fn of(j: Judged) -> PyClassInitializer<Verdict> {
+        let v = j.verdict;
         let lines = v
             .lines
             .iter()
@@ -286,55 +224,108 @@ pub fn compare(
                 passed: l.status != Status::Fail,
             })
             .collect();
-        Ok(Verdict {
+        PyClassInitializer::from(Outcome {
             passed: v.passed(),
-            case: v.case.clone(),
+            markdown: v.render_markdown(),
+        })
+        .add_subclass(Verdict {
+            case: j.case,
             model: v.model.as_str().into(),
             subject: v.subject.clone(),
             reference: v.reference.clone(),
             grid: v.grid.clone(),
             lines,
             not_checked: v.not_checked.clone(),
-            markdown,
-            report,
+            report: j.report,
             json: v.to_json(),
+            failure: if v.passed() {
+                String::new()
+            } else {
+                spinsat::judge::failure_line(&v)
+            },
         })
-    };
-    py.detach(work)
+    }
 }
 
-fn label_of(v: &View<'_>) -> String {
-    match v {
-        View::Path(p) => p.display().to_string(),
-        View::Columns { label, .. } => label.clone(),
+/// `bars=` as `KEY=VALUE` texts: a dict {key: value} or an iterable of "KEY=VALUE".
+fn bar_texts(bars: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(b) = bars else {
+        return Ok(Vec::new());
+    };
+    if let Ok(d) = b.cast::<PyDict>() {
+        return d
+            .iter()
+            .map(|(k, v)| Ok(format!("{}={}", k.extract::<String>()?, v.str()?)))
+            .collect();
     }
+    b.try_iter()?.map(|i| i?.extract::<String>()).collect()
+}
+
+/// Judge `trajectory` against `reference` (default: the reference golden of the case),
+/// as `spinsat compare A B [--case] [--tolerance] [--bar]…`: the command line's own
+/// function ([`spinsat::judge::judge`]), without the GIL.
+#[pyfunction]
+#[pyo3(signature = (trajectory, reference=None, case=None, bars=None, tolerance=None, scenario=None))]
+pub fn compare(
+    py: Python<'_>,
+    trajectory: &Bound<'_, PyAny>,
+    reference: Option<&Bound<'_, PyAny>>,
+    case: Option<&str>,
+    bars: Option<&Bound<'_, PyAny>>,
+    tolerance: Option<f64>,
+    scenario: Option<&Scenario>,
+) -> PyResult<Py<Verdict>> {
+    let scenario = Scenario::or_default(scenario)?;
+    let s = &*scenario.inner;
+    let a_in = Given::extract(trajectory)?;
+    let a_view = a_in.view()?;
+    let assignments = bar_texts(bars)?;
+    let b_in = reference.map(Given::extract).transpose()?;
+    let b_view = b_in.as_ref().map(Given::view).transpose()?;
+    let embedded = scenario.is_embedded_default();
+    let judged = py.detach(move || -> PyResult<Judged> {
+        let a = a_view.read()?;
+        let (b, case) = match &b_view {
+            Some(v) => (v.read()?, case),
+            None => {
+                if !embedded {
+                    return Err(CompareError::new_err(
+                        "reference: the goldens are of the embedded fixture without overrides; for this scenario give reference= (a CSV path, a DataFrame, or spinsat.run(case, model=\"reference\", scenario=...))",
+                    ));
+                }
+                let c = match case {
+                    Some(n) => s.case(n).py()?,
+                    None => spinsat_compare::infer_case(s, &[a.subject()]).py()?,
+                };
+                (reference_golden(&c.name)?, Some(c.name.as_str()))
+            }
+        };
+        spinsat::judge::judge(s, &a, &b, case, tolerance, &assignments).py()
+    })?;
+    Py::new(py, Verdict::of(judged))
 }
 
 /// The conservation audit of a trajectory: P, H, E and |q| recomputed from its body states
 /// and the scenario's mass properties.
-#[pyclass(module = "spinsat._spinsat", frozen, get_all)]
+#[pyclass(module = "spinsat._spinsat", frozen, extends = Outcome, get_all)]
 pub struct Audit {
     /// The case.
     case: String,
-    /// Whether every check is within its tolerance.
-    passed: bool,
     /// The measured quantities (SI units).
     values: std::collections::BTreeMap<String, f64>,
     /// Each check: (quantity, measured, limit, passed).
     checks: Vec<(String, f64, f64, bool)>,
-    /// The audit as markdown (as the report gives it).
-    markdown: String,
 }
 
 #[pymethods]
 impl Audit {
     /// The audit as a dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn to_dict<'py>(slf: PyRef<'py, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("case", &self.case)?;
-        d.set_item("passed", self.passed)?;
-        d.set_item("values", self.values.clone())?;
-        let checks: Vec<Bound<'py, PyDict>> = self
+        d.set_item("case", &slf.case)?;
+        d.set_item("passed", slf.as_super().passed)?;
+        d.set_item("values", slf.values.clone())?;
+        let checks: Vec<Bound<'py, PyDict>> = slf
             .checks
             .iter()
             .map(|(q, m, l, p)| {
@@ -350,24 +341,8 @@ impl Audit {
         Ok(d)
     }
 
-    fn __bool__(&self) -> bool {
-        self.passed
-    }
-
-    fn __str__(&self) -> String {
-        self.markdown.clone()
-    }
-
-    fn _repr_markdown_(&self) -> String {
-        self.markdown.clone()
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "Audit(case={:?}: {})",
-            self.case,
-            if self.passed { "pass" } else { "FAIL" }
-        )
+    fn __repr__(slf: PyRef<'_, Self>) -> String {
+        format!("Audit(case={:?}: {})", slf.case, slf.as_super().word())
     }
 }
 
@@ -381,30 +356,24 @@ pub fn audit(
     case: Option<&str>,
     tolerances: &str,
     scenario: Option<&Scenario>,
-) -> PyResult<Audit> {
-    let scenario = scenario_or_default(scenario)?;
+) -> PyResult<Py<Audit>> {
+    let scenario = Scenario::or_default(scenario)?;
     let s = &*scenario.inner;
     let tol = match tolerances {
-        "analytic" => compare::analytic_tolerances(),
-        "reference" => compare::reference_tolerances(),
+        "analytic" => spinsat_compare::analytic_tolerances(),
+        "reference" => spinsat_compare::reference_tolerances(),
         other => {
             return Err(PyValueError::new_err(format!(
                 "tolerances: `{other}` is not a set of tolerances; the sets are analytic, reference"
             )));
         }
     };
-    let input = Input::extract(trajectory)?;
-    let view = input.view()?;
-    let label = input.label();
-    let case_arg = case.map(str::to_string);
+    let given = Given::extract(trajectory)?;
+    let view = given.view()?;
     py.detach(move || {
-        let (t, cols) = view.read().map_err(|e| e.into_py())?;
-        let c = match &case_arg {
-            Some(n) => s.case(n).map_err(|e| errors::scenario(&e))?,
-            None => compare::infer_case(s, &[Subject::with_columns(&label, &t, cols)])
-                .map_err(|e| errors::compare(&e))?,
-        };
-        let a = compare::audit(s, c, &t).map_err(|e| errors::compare(&e))?;
+        let input = view.read()?;
+        let c = case_of(s, case, &input)?;
+        let a = spinsat_compare::audit(s, c, &input.trajectory).py()?;
         let checks: Vec<(String, f64, f64, bool)> = tol
             .iter()
             .map(|x| {
@@ -428,12 +397,17 @@ pub fn audit(
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
-        Ok(Audit {
-            case: c.name.clone(),
-            passed: checks.iter().all(|c| c.3),
-            values,
-            checks,
-            markdown: compare::render_audit(&a, &tol),
-        })
+        Ok((
+            Outcome {
+                passed: checks.iter().all(|c| c.3),
+                markdown: spinsat_compare::render_audit(&a, &tol),
+            },
+            Audit {
+                case: c.name.clone(),
+                values,
+                checks,
+            },
+        ))
     })
+    .and_then(|(outcome, audit)| Py::new(py, PyClassInitializer::from(outcome).add_subclass(audit)))
 }

@@ -10,14 +10,14 @@ import pathlib
 import sys
 
 import pytest
+from conftest import need
 
-mujoco = pytest.importorskip("mujoco")
+mujoco = need("mujoco")
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "examples" / "python"))
-import mujoco_model_u  # noqa: E402
-
-import spinsat  # noqa: E402
-from spinsat.testing import assert_agrees  # noqa: E402
+import mujoco_model_u
+import spinsat
+from spinsat.testing import assert_agrees
 
 
 @pytest.mark.parametrize("case", ["unfold-te0.01", "unfold-te0.4"])

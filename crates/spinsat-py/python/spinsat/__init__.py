@@ -22,17 +22,19 @@ DataFrame, a pyarrow Table, a dict of arrays or a CSV path. Errors are
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 from . import _spinsat
 from ._spinsat import (
-    GOLDEN_DIR,
+    GOLDEN_CASES,
     PAPER_FIXTURE_NAME,
     Audit,
     CompareError,
     Line,
+    Outcome,
     Scenario,
     ScenarioError,
     SimulationError,
@@ -43,11 +45,12 @@ from ._spinsat import (
 )
 
 __all__ = [
+    "GOLDEN_CASES",
+    "PAPER_FIXTURE_NAME",
     "Audit",
     "CompareError",
-    "GOLDEN_DIR",
     "Line",
-    "PAPER_FIXTURE_NAME",
+    "Outcome",
     "Scenario",
     "ScenarioError",
     "SimulationError",
@@ -58,6 +61,7 @@ __all__ = [
     "Verdict",
     "audit",
     "compare",
+    "golden",
     "metrics",
     "montecarlo",
     "read_csv",
@@ -121,8 +125,7 @@ class Trajectory(Mapping[str, np.ndarray]):
         cols = [self._columns[n] for n in names]
         with open(path, "w", encoding="utf-8") as f:
             f.write(",".join(names) + "\n")
-            for row in zip(*cols):
-                f.write(",".join(repr(float(x)) for x in row) + "\n")
+            f.writelines(",".join(repr(float(x)) for x in row) + "\n" for row in zip(*cols))
 
     def __repr__(self) -> str:
         return (f"Trajectory(case={self.case!r}, model={self.model!r}, "
@@ -159,9 +162,17 @@ def run(case: str, model: str = "coupled", *, scenario: Scenario | str | None = 
 
 
 def read_csv(path: str | os.PathLike) -> Trajectory:
-    """Read a trajectory CSV (the optional column groups may be absent)."""
+    """Read a trajectory CSV (the optional column groups may be absent), with the checks
+    and messages of ``spinsat compare``."""
     return Trajectory(_spinsat.read_csv_columns(os.fspath(path)),
                       model=os.path.basename(os.fspath(path)))
+
+
+def golden(case: str) -> Trajectory:
+    """The reference golden of ``case`` (fixtures/golden/reference/<case>.csv of the
+    embedded fixture, built into the package): what :func:`compare` judges against by
+    default. ``GOLDEN_CASES`` names the cases that have one."""
+    return Trajectory(_spinsat.golden_columns(case), case=case, model="reference golden")
 
 
 _TRAJECTORY_PREFIXES = ("t", "sat_", "ips", "alpha", "fd_", "md_", "e_spring")
@@ -241,14 +252,17 @@ def _frame(cols: Mapping[str, Any]):
 
 def montecarlo(case: str, runs: int, seed: int = 1, model: str = "coupled", *,
                scenario: Scenario | str | None = None, set: Mapping[str, Any] | None = None,
-               rtol: float | None = None, timeout_s: float = 600.0):
+               rtol: float | None = None, timeout_s: float = 600.0,
+               max_hours: float = 1.0):
     """A Monte Carlo study of ``case`` (``spinsat montecarlo``): ``runs`` runs drawing the
     fixture's ``[[dispersion]]`` set, run i's draws depending only on (seed, i), in
     parallel without the GIL. Returns the table of ``runs.parquet`` as a pandas DataFrame
     (a dict of arrays without pandas): run, seed, the values applied, the metrics, status,
-    error. ``df.attrs["study"]`` holds the study's description."""
+    error. ``df.attrs["study"]`` holds the study's description. A study whose estimated
+    wall time exceeds ``max_hours`` is refused before it starts, as on the command line."""
     cols, info = _spinsat.montecarlo_columns(case, runs, seed, model,
-                                             _scenario(scenario, set), rtol, timeout_s)
+                                             _scenario(scenario, set), rtol, timeout_s,
+                                             max_hours)
     df = _frame(cols)
     if hasattr(df, "attrs"):
         import json
@@ -260,7 +274,7 @@ def montecarlo(case: str, runs: int, seed: int = 1, model: str = "coupled", *,
 def sweep(case: str, params: Mapping[str, tuple[float, float, int]] | list[str],
           model: str = "coupled", *, scenario: Scenario | str | None = None,
           set: Mapping[str, Any] | None = None, rtol: float | None = None,
-          timeout_s: float = 600.0):
+          timeout_s: float = 600.0, max_hours: float = 1.0):
     """Sweep ``case`` over one or two fixture fields (``spinsat sweep``): ``params`` as
     ``{"case[unfold-te0.01].interval_s": (0, 0.5, 51)}`` or ``["PATH=FROM:TO:N"]``. Every
     point is validated before any runs. Returns the table of ``sweep.csv`` as a DataFrame
@@ -273,4 +287,4 @@ def sweep(case: str, params: Mapping[str, tuple[float, float, int]] | list[str],
     else:
         texts = list(params)
     return _frame(_spinsat.sweep_columns(case, texts, model, _scenario(scenario, set), rtol,
-                                         timeout_s))
+                                         timeout_s, max_hours))

@@ -1,14 +1,15 @@
 """Type stubs of the extension module spinsat._spinsat (crates/spinsat-py/src)."""
 
 import os
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 
 PAPER_FIXTURE_NAME: str
 PAPER_FIXTURE_TOML: str
-GOLDEN_DIR: str
+GOLDEN_CASES: list[str]
 
 class SpinsatError(Exception):
     """Base of every spinsat error; the message is the one `spinsat` prints."""
@@ -61,10 +62,16 @@ class Line:
     detail: str
     passed: bool
 
-class Verdict:
-    """The verdict of `spinsat compare`."""
+class Outcome:
+    """What a verdict and an audit share: pass or FAIL and the table as markdown."""
 
     passed: bool
+    markdown: str
+    def __bool__(self) -> bool: ...
+
+class Verdict(Outcome):
+    """The verdict of `spinsat compare`."""
+
     case: str
     model: str
     subject: str
@@ -72,32 +79,29 @@ class Verdict:
     grid: str
     lines: list[Line]
     not_checked: list[str]
-    markdown: str
     report: str
     json: str
+    failure: str
     def to_dict(self) -> dict[str, Any]: ...
     def failures(self) -> list[Line]: ...
     def line(self, key: str) -> Line: ...
-    def __bool__(self) -> bool: ...
 
-class Audit:
+class Audit(Outcome):
     """The conservation audit of a trajectory."""
 
     case: str
-    passed: bool
     values: dict[str, float]
     checks: list[tuple[str, float, float, bool]]
-    markdown: str
     def to_dict(self) -> dict[str, Any]: ...
-    def __bool__(self) -> bool: ...
 
-_Input = str | tuple[str, dict[str, npt.NDArray[np.float64]]]
+_Input: TypeAlias = str | tuple[str, dict[str, npt.NDArray[np.float64]]]
 
 def run_columns(case: str, model: str, scenario: Scenario | None = None, rtol: float = ...,
                 rk4_step_s: float | None = None, max_steps: int = ..., timeout_s: float = ...,
                 ref_dt_s: float | None = None
                 ) -> tuple[dict[str, npt.NDArray[np.float64]], dict[str, Any]]: ...
 def read_csv_columns(path: str | os.PathLike[str]) -> dict[str, npt.NDArray[np.float64]]: ...
+def golden_columns(case: str) -> dict[str, npt.NDArray[np.float64]]: ...
 def compare(trajectory: _Input, reference: _Input | None = None, case: str | None = None,
             bars: Mapping[str, float] | Sequence[str] | None = None,
             tolerance: float | None = None, scenario: Scenario | None = None) -> Verdict: ...
@@ -105,9 +109,10 @@ def audit(trajectory: _Input, case: str | None = None, tolerances: str = "analyt
           scenario: Scenario | None = None) -> Audit: ...
 def montecarlo_columns(case: str, runs: int, seed: int = 1, model: str = "coupled",
                        scenario: Scenario | None = None, rtol: float | None = None,
-                       timeout_s: float = ...) -> tuple[dict[str, Any], str]: ...
+                       timeout_s: float = ..., max_hours: float = ...
+                       ) -> tuple[dict[str, Any], str]: ...
 def sweep_columns(case: str, params: Sequence[str], model: str = "coupled",
                   scenario: Scenario | None = None, rtol: float | None = None,
-                  timeout_s: float = ...) -> dict[str, Any]: ...
+                  timeout_s: float = ..., max_hours: float = ...) -> dict[str, Any]: ...
 def metrics_columns(trajectory: _Input, case: str | None = None,
                     scenario: Scenario | None = None) -> dict[str, float | None]: ...

@@ -14,7 +14,8 @@ its bar and pass or FAIL) and names the measures over their bars; pytest prints 
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from . import Verdict, compare
 
@@ -29,10 +30,7 @@ def assert_agrees(trajectory: Any, case: str | None = None, reference: Any = Non
     v = compare(trajectory, case=case, reference=reference, bars=bars, tolerance=tolerance,
                 scenario=scenario, label=label)
     if not v.passed:
-        failed = ", ".join(
-            f"{l.key} = {l.value:.3e} (bar {l.bar:g})" if l.value is not None and l.bar
-            is not None else l.key for l in v.failures())
         raise AssertionError(
-            f"{v.subject} does not agree with {v.reference} (case `{v.case}`): "
-            f"FAIL {failed}\n\n{v.markdown}")
+            f"{v.subject} does not agree with {v.reference} (case `{v.case}`)\n"
+            f"{v.failure}\n\n{v.markdown}")
     return v
