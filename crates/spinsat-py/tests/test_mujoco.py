@@ -20,7 +20,7 @@ import spinsat
 from spinsat.testing import assert_agrees
 
 
-@pytest.mark.parametrize("case", ["unfold-te0.01", "unfold-te0.4"])
+@pytest.mark.parametrize("case", ["unfold-te0.01", "unfold-te0.4", "unfold-stuck3"])
 def test_mujoco_model_u_agrees_with_the_reference(case):
     df = mujoco_model_u.simulate(case)
     v = assert_agrees(df, case, label="MuJoCo")
