@@ -10,6 +10,7 @@ must reproduce within 1e-9, the reference golden it must pass its verdict agains
 """
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -309,3 +310,26 @@ def test_the_audit_gives_the_gates_snapshot(coupled):
             assert f"{drift:.2e}".replace("e-0", "e-") == want["angular_momentum_drift_rel"]
     # The paper's equations do not conserve H (docs/physics.md §3): the audit fails them.
     assert not spinsat.audit(spinsat.run("unfold-te0.01", "paper"), "unfold-te0.01").passed
+
+
+def test_a_run_releases_the_gil():
+    """While a run integrates (model E, about half a second), Python code on another thread
+    goes on: with the GIL held it could not run at all until the call returned."""
+    import threading
+
+    done, ticks = threading.Event(), []
+
+    def work():
+        spinsat.run("expand-te0.01", "coupled")
+        done.set()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    start = time.perf_counter()
+    while not done.is_set():
+        ticks.append(time.perf_counter() - start)
+        time.sleep(0.001)
+    worker.join()
+    # Ticks all through the run, not a burst after it: one in its first tenth.
+    assert len(ticks) > 50 and ticks[-1] > 0.1
+    assert sum(1 for t in ticks if t < ticks[-1] / 10) > 5
