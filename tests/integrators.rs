@@ -9,9 +9,9 @@ use spinsat_compare::{
     judge, judge_flight,
 };
 use spinsat_newton_euler::{Method, Model, Settings, simulate, simulate_flight};
-use spinsat_scenario::{ModelKind, Scenario};
+use spinsat_scenario::{ModelKind, Scenario, Trajectory};
 
-use crate::shared::{analytic, paper};
+use crate::shared::{analytic, paper, reference_golden};
 
 /// Every model-E case, coupled and paper form: Radau IIA at the flights' settings (rtol
 /// 1e-12, steps up to 5 ms) judged against the gate's Dormand–Prince runs (rtol 1e-12,
@@ -118,5 +118,53 @@ fn integrators_agree_on_the_expand_flight() {
         assert!(st.momentum_drift_rel <= IMPLICIT_DRIFT, "{st:?}");
         assert!(st.angular_momentum_drift_rel <= IMPLICIT_DRIFT, "{st:?}");
         assert!(st.energy_rise_rel <= 1e-12, "{st:?}");
+    }
+}
+
+/// With Radau IIA the verdict against the reference goldens says yes and no as it does
+/// with Dormand–Prince (`golden`): on every model-E case the coupled model passes at the
+/// default bars, the paper form fails with an O(1) e_ω, and the coupled model with the
+/// stop's damping 1 % off — a wrong law of the tie, 1 % from critical — fails on its pulses.
+#[test]
+fn implicit_runs_pass_and_fail_their_verdict_against_the_reference_goldens() {
+    let s = paper();
+    let implicit = Settings::implicit(1e-12, 1e-13);
+    let bars = Bars::default_for(ModelKind::Expand);
+    let mut wrong = s.clone();
+    wrong.expand.stop_damping_n_s_per_m *= 1.01;
+    for case in s.cases.iter().filter(|c| c.model == ModelKind::Expand) {
+        let verdict = |name: &str, t: &Trajectory| {
+            judge(
+                s,
+                case,
+                &Subject::new(name, t),
+                &Subject::new("reference golden", reference_golden(case)),
+                analytic(case, Model::FreeFlight),
+                &bars,
+            )
+            .unwrap()
+        };
+        let coupled = simulate(s, case, Model::Coupled, &implicit).unwrap();
+        let v = verdict("coupled, Radau IIA", &coupled);
+        println!("{}", v.render_markdown());
+        assert!(v.passed(), "{}", v.render_markdown());
+
+        let paper_form = simulate(s, case, Model::Paper, &implicit).unwrap();
+        let v = verdict("paper form, Radau IIA", &paper_form);
+        let e_omega = v.value(Measure::EOmega).unwrap();
+        assert!(!v.passed() && e_omega > 0.1, "{}", v.render_markdown());
+
+        let damped = simulate(&wrong, case, Model::Coupled, &implicit).unwrap();
+        let v = verdict("stop damping +1 %, Radau IIA", &damped);
+        println!("{}", v.render_markdown());
+        let failed: Vec<Measure> = v.failures().map(|l| l.measure).collect();
+        assert!(
+            failed
+                .iter()
+                .any(|m| matches!(m, Measure::PulseImpulse | Measure::PulsePeak)),
+            "{}: {failed:?}\n{}",
+            case.name,
+            v.render_markdown()
+        );
     }
 }
