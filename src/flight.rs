@@ -22,10 +22,7 @@ pub const ENERGY_SINK_NAME: &str = "fixtures/energy-sink.toml";
 /// work than Dormand–Prince at the same rtol; ΔH within 1e-11 of |H| instead of the
 /// default's 1e-12, which its 0.2 ms steps buy).
 pub fn flight_settings(model: ModelKind) -> Settings {
-    match model {
-        ModelKind::Unfold => Settings::default(),
-        ModelKind::Expand => Settings::implicit(1e-12, 1e-13),
-    }
+    Settings::default_for_flight(model)
 }
 
 /// The growth of the nutation of one model kind's deployed composite.

@@ -151,9 +151,20 @@ impl Settings {
     /// where a deployment's stop pulses, which the implicit method leaves to Dormand–Prince
     /// anyway, are most of the work, and which keeps the audit's P and H to round-off.
     pub fn default_for(case: &Case) -> Settings {
-        match (case.model, case.is_flight()) {
-            (ModelKind::Expand, true) => Settings::implicit(1e-12, 1e-13),
-            _ => Settings::default(),
+        if case.is_flight() {
+            Settings::default_for_flight(case.model)
+        } else {
+            Settings::default()
+        }
+    }
+
+    /// The default settings of a flight of `kind` (see [`Settings::default_for`]): model U
+    /// with Dormand–Prince 5(4) at rtol 1e-12, model E with Radau IIA 5 at rtol 1e-12, atol
+    /// 1e-13 and steps up to 5 ms.
+    pub fn default_for_flight(kind: ModelKind) -> Settings {
+        match kind {
+            ModelKind::Unfold => Settings::default(),
+            ModelKind::Expand => Settings::implicit(1e-12, 1e-13),
         }
     }
 

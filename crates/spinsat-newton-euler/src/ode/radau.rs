@@ -103,7 +103,9 @@ pub(super) struct Radau {
     /// cont0 is the end state).
     cont: [Vec<f64>; 3],
     scal: Vec<f64>,
+    /// The error estimate's scratch: the filtered estimate and its unfiltered part.
     ee: Vec<f64>,
+    ee2: Vec<f64>,
     b1: DVector<f64>,
     b2: DVector<Complex<f64>>,
     theta: f64,
@@ -156,6 +158,7 @@ impl Radau {
             cont: [v(), v(), v()],
             scal: v(),
             ee: v(),
+            ee2: v(),
             b1: DVector::zeros(n),
             b2: DVector::zeros(n),
             theta: 0.0,
@@ -550,7 +553,7 @@ impl Radau {
         let h = self.lu_h;
         let (hee1, hee2, hee3) = (DD1 / h, DD2 / h, DD3 / h);
         let mut cont = std::mem::take(&mut self.ee);
-        let mut f2 = vec![0.0; n];
+        let mut f2 = std::mem::take(&mut self.ee2);
         for i in 0..n {
             f2[i] = hee1 * self.z[0][i] + hee2 * self.z[1][i] + hee3 * self.z[2][i];
             cont[i] = f2[i] + w.k[0][i];
@@ -570,6 +573,7 @@ impl Radau {
             err = self.scaled_rms(&cont);
         }
         self.ee = cont;
+        self.ee2 = f2;
         err.max(1e-10)
     }
 
